@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -94,7 +95,7 @@ SmoothedStart rts_smooth(const LinearRun& run) {
     Ps = IKC * P_post[k] * IKC.transpose() + C * (st.Qd() + Ps) * C.transpose();
     Ps = 0.5 * (Ps + Ps.transpose()).eval();
   }
-  return {xs, Ps, x_post[K], P_post[K]};
+  return {xs, Ps, x_post[K], P_post[K]};  // at K the smoothed state is the filtered one
 }
 
 // ---- batch smoother ----------------------------------------------------------------------
@@ -164,19 +165,54 @@ SmoothedStart BatchSmoother::solve(const LinearRun& run) {
   const Eigen::Matrix<double, kY, 1> Dy = D.head<kY>();
   const Eigen::Matrix<double, kC, 1> Dc = D.tail<kC>();
 
-  std::vector<Eigen::Triplet<double, int>> trip;
-  trip.reserve(K * (kY * kY * 2 + kY * kY / 2 + 2 * kY * kC) + kC * kC);
-  auto add = [&](Eigen::Index r0, Eigen::Index c_0, const auto& M, bool diagonal_block) {
-    for (int j = 0; j < M.cols(); ++j)
-      for (int i = diagonal_block ? j : 0; i < M.rows(); ++i)
-        if (M(i, j) != 0.0) trip.emplace_back(static_cast<int>(r0 + i), static_cast<int>(c_0 + j), M(i, j));
+  // J (lower triangle) is written straight into compressed columns: its pattern is known. The
+  // columns of epoch k hold, below the diagonal, the rest of y_k's diagonal block, the block of
+  // y_{k+1} (the step k → k+1) and the rows of c; dense blocks, explicit zeros kept, so that the
+  // pattern — and CHOLMOD's analysis — is the same for every linearization of a run.
+  constexpr Eigen::Index kDiag = kY * (kY + 1) / 2;
+  constexpr Eigen::Index kEpoch = kDiag + kY * kY + kY * kC, kLast = kDiag + kY * kC;
+  const Eigen::Index nnz = static_cast<Eigen::Index>(K) * kEpoch + kLast + kC * (kC + 1) / 2;
+  if (nnz > std::numeric_limits<int>::max())
+    throw std::invalid_argument("batch smoother: " + std::to_string(nnz) +
+                                " non-zeros exceed the 32-bit index range; split the run");
+  SpMat J(n, n);
+  J.resizeNonZeros(nnz);
+  int* outer = J.outerIndexPtr();
+  int* inner = J.innerIndexPtr();
+  double* val = J.valuePtr();
+  {
+    Eigen::Index o = 0;
+    for (std::size_t k = 0; k <= K; ++k)
+      for (int jj = 0; jj < kY; ++jj) {
+        const Eigen::Index j = static_cast<Eigen::Index>(k) * kY + jj;
+        outer[j] = static_cast<int>(o);
+        for (Eigen::Index i = j; i < static_cast<Eigen::Index>(k + 1) * kY; ++i) inner[o++] = static_cast<int>(i);
+        if (k < K)
+          for (int i = 0; i < kY; ++i) inner[o++] = static_cast<int>((k + 1) * kY + i);
+        for (int i = 0; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
+      }
+    for (int jj = 0; jj < kC; ++jj) {
+      outer[c0 + jj] = static_cast<int>(o);
+      for (int i = jj; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
+    }
+    outer[n] = static_cast<int>(o);
+  }
+  // values of epoch k's columns: diagonal block D, the block below it (rows y_{k+1}), the c rows
+  const auto write_epoch = [&](std::size_t k, const MatY& Dk, const MatY* below, const Eigen::Matrix<double, kC, kY>& Ck) {
+    double* v = val + outer[static_cast<Eigen::Index>(k) * kY];
+    for (int jj = 0; jj < kY; ++jj) {
+      for (int i = jj; i < kY; ++i) *v++ = Dk(i, jj);
+      if (below != nullptr)
+        for (int i = 0; i < kY; ++i) *v++ = (*below)(i, jj);
+      for (int i = 0; i < kC; ++i) *v++ = Ck(i, jj);
+    }
   };
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  MatC Jcc = MatC::Zero();
 
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+  MatC Jcc = MatC::Identity();
   // prior on (y_0, c): P0 is diagonal (initial_covariance), so in scaled units it is N(x̃0_mean, I)
-  add(0, 0, MatY(Eigen::Matrix<double, kY, 1>::Constant(1.0).asDiagonal()), true);
-  Jcc += MatC::Identity();
+  MatY D_cur = MatY::Identity();
+  Eigen::Matrix<double, kC, kY> C_cur = Eigen::Matrix<double, kC, kY>::Zero();
   b.head<kY>() += run.x0_mean.head<kY>().cwiseQuotient(Dy);
   b.tail<kC>() += run.x0_mean.tail<kC>().cwiseQuotient(Dc);
 
@@ -190,37 +226,40 @@ SmoothedStart BatchSmoother::solve(const LinearRun& run) {
     Phi_yy.topRows<L::kNav>() = st.Phi_top.leftCols<kY>();
     MatYC Phi_yc = MatYC::Zero();
     Phi_yc.topRows<L::kNav>() = st.Phi_top.rightCols<kC>();
-    // scaled: y = Dy ỹ, c = Dc c̃ → residual e = Dy ỹ_k − Φ_yy Dy ỹ_{k−1} − Φ_yc Dc c̃
+    // scaled: y = Dy ỹ, c = Dc c̃ → residual e = Dy ỹ_{k+1} − Φ_yy Dy ỹ_k − Φ_yc Dc c̃
     const MatY Q = Qd.topLeftCorner<kY, kY>();
     const Eigen::LDLT<MatY> ldlt(Q);
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || (ldlt.vectorD().array() <= 0.0).any())
       throw std::invalid_argument("batch smoother: the process noise of step " + std::to_string(k) +
                                   " is singular (every navigation and bias state needs noise)");
     const MatY W = ldlt.solve(MatY::Identity());
-    const MatY A = Phi_yy * Dy.asDiagonal();       // on ỹ_{k−1}
+    const MatY A = Phi_yy * Dy.asDiagonal();       // on ỹ_k
     const MatYC B = Phi_yc * Dc.asDiagonal();      // on c̃
-    const MatY I = Dy.asDiagonal();                // on ỹ_k
+    const MatY I = Dy.asDiagonal();                // on ỹ_{k+1}
     const MatY WI = W * I, WA = W * A;
     const MatYC WB = W * B;
-    const Eigen::Index p = static_cast<Eigen::Index>(k) * kY, q = p + kY;
-    add(p, p, MatY(A.transpose() * WA), true);
-    add(q, q, MatY(I * WI), true);
-    add(q, p, MatY(-I * WA), false);
+    D_cur += A.transpose() * WA;
+    C_cur += B.transpose() * WA;
+    const MatY below = -I * WA;
+    write_epoch(k, D_cur, &below, C_cur);
     Jcc += B.transpose() * WB;
-    add(c0, p, Eigen::Matrix<double, kC, kY>(B.transpose() * WA), false);
-    add(c0, q, Eigen::Matrix<double, kC, kY>(-B.transpose() * WI), false);
+    D_cur = I * WI;
+    C_cur = -B.transpose() * WI;
+    const Eigen::Index q = static_cast<Eigen::Index>(k + 1) * kY;
     for (; z < run.zupts.size() && run.zupts[z].after_step == k; ++z) {
       const auto& u = run.zupts[z];
       const Eigen::Vector3d dv = Dy.segment<3>(L::vel.idx);
       const Eigen::Matrix3d Hs = dv.asDiagonal();
-      add(q + L::vel.idx, q + L::vel.idx, Eigen::Matrix3d(Hs * Hs / (u.sigma * u.sigma)), true);
+      D_cur.block<3, 3>(L::vel.idx, L::vel.idx) += Hs * Hs / (u.sigma * u.sigma);
       b.segment<3>(q + L::vel.idx) += Hs * u.z / (u.sigma * u.sigma);
     }
   }
-  add(c0, c0, Jcc, true);
-  SpMat J(n, n);
-  J.setFromTriplets(trip.begin(), trip.end());
-  J.makeCompressed();
+  write_epoch(K, D_cur, nullptr, C_cur);
+  {
+    double* v = val + outer[c0];
+    for (int jj = 0; jj < kC; ++jj)
+      for (int i = jj; i < kC; ++i) *v++ = Jcc(i, jj);
+  }
   stats_.assemble_s = seconds_since(t_start);
   stats_.unknowns = static_cast<std::size_t>(n);
   stats_.nnz_matrix = static_cast<std::size_t>(J.nonZeros());
@@ -245,36 +284,75 @@ SmoothedStart BatchSmoother::solve(const LinearRun& run) {
     // iterative refinement with the residual in extended precision: the random-walk chains make
     // J ill-conditioned (cond grows with the square of the number of epochs)
     for (int r = 0; r < 3; ++r) xt += s.solve(residual_extended(J, b, xt));
-    // covariance of the calibration states at t_0: columns of J⁻¹ at the bias states of y_0 and c
-    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, L::kCal);
-    for (int i = 0; i < 6; ++i) E(L::kNav + i, i) = 1.0;
-    for (int i = 0; i < kC; ++i) E(c0 + i, 6 + i) = 1.0;
-    const Eigen::MatrixXd X = s.solve(E);
+    // covariance of the calibration states at t_0 and at t_K: columns of J⁻¹ at the bias states
+    // of y_0 and y_K and at c, six right-hand sides at a time
+    const Eigen::Index b0 = L::kNav, bK = static_cast<Eigen::Index>(K) * kY + L::kNav;
+    // the rows of the bias states at `bias_rows` and of c, of the six columns of J⁻¹ from `first`
+    // (only those rows are kept: at 24 h a full column block is 0.6 GB)
+    const auto block = [&](Eigen::Index first, Eigen::Index bias_rows) {
+      Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6);
+      for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
+      E = s.solve(E);
+      Eigen::Matrix<double, L::kCal, 6> out;
+      out.topRows<6>() = E.middleRows(bias_rows, 6);
+      out.bottomRows<kC>() = E.bottomRows(kC);
+      return out;
+    };
+    const auto bias_c = [&](Eigen::Index first) {  // rows at y_0 and y_K biases and c of the c columns
+      Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6);
+      for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
+      E = s.solve(E);
+      Eigen::Matrix<double, 6 + L::kCal, 6> out;
+      out.topRows<6>() = E.middleRows(b0, 6);
+      out.middleRows<6>(6) = E.middleRows(bK, 6);
+      out.bottomRows<kC>() = E.bottomRows(kC);
+      return out;
+    };
+    const Eigen::Matrix<double, 6 + L::kCal, 6> Xc = bias_c(c0);
+    Eigen::Matrix<double, L::kCal, 6> Xc0, XcK;
+    Xc0 << Xc.topRows<6>(), Xc.bottomRows<kC>();
+    XcK << Xc.middleRows<6>(6), Xc.bottomRows<kC>();
+    CalMatrix P0c, PKc;
+    P0c << block(b0, b0), Xc0;
+    PKc << block(bK, bK), XcK;
     stats_.solve_s = seconds_since(t0);
+    stats_.supernodal = s.cholmod().supernodal == CHOLMOD_SUPERNODAL;
+    stats_.peak_matrix_bytes = static_cast<double>(J.nonZeros()) * 12.0 + s.cholmod().memory_usage;
     SmoothedStart out;
     out.x0.head<kY>() = Dy.cwiseProduct(xt.head<kY>());
     out.x0.tail<kC>() = Dc.cwiseProduct(xt.tail<kC>());
-    CalMatrix Pc;
-    Pc.topRows<6>() = X.middleRows(L::kNav, 6);  // rows of J⁻¹ at the selected states
-    Pc.bottomRows<kC>() = X.bottomRows(kC);
+    out.xK.head<kY>() = Dy.cwiseProduct(xt.segment<kY>(static_cast<Eigen::Index>(K) * kY));
+    out.xK.tail<kC>() = out.x0.tail<kC>();
     const CalVector Dcal = D.tail<L::kCal>();
-    out.P0.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * Pc * Dcal.asDiagonal();
+    out.P0.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * P0c * Dcal.asDiagonal();
+    out.PK.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * PKc * Dcal.asDiagonal();
     return out;
   };
   return impl_->method == Method::Supernodal ? run_solver(impl_->supernodal) : run_solver(impl_->simplicial);
 }
 
 IteratedSmoothing iterated_smooth(const FilterConfig& cfg, RunStart start, const SampleReplay& replay,
-                                  int max_iterations, bool use_rts) {
+                                  int max_iterations, SmootherKind kind, BatchSmoother::Method method) {
+  if (max_iterations < 1) throw std::invalid_argument("iterated smoothing needs at least one iteration");
   IteratedSmoothing out;
-  BatchSmoother batch;
+  BatchSmoother batch(method);
   const Vector scale = initial_covariance(cfg).diagonal().cwiseSqrt();
   Vector applied = Vector::Zero();  // corrections so far: the prior mean of x_0 is −applied
   for (int it = 0; it < max_iterations; ++it) {
     LinearRun run = record_run(cfg, start, replay);
     run.x0_mean = -applied;
-    const SmoothedStart s = use_rts ? rts_smooth(run) : batch.solve(run);
-    if (!use_rts) out.solver_stats.push_back(batch.stats());
+    const SmoothedStart s = kind == SmootherKind::Rts ? rts_smooth(run) : batch.solve(run);
+    if (kind == SmootherKind::Batch) out.solver_stats.push_back(batch.stats());
+    // at the last epoch: the linearization's compensation corrected by the smoothed state there
+    out.calibration_end = start.calibration;
+    nav::NavState unused = start.state;
+    Vector xK = Vector::Zero();
+    xK.tail<L::kCal>() = s.xK.tail<L::kCal>();
+    apply_correction(xK, unused, out.calibration_end);
+    out.t_end = run.steps.empty() ? start.state.t : run.steps.back().t;
+    out.cal_covariance_end = s.PK.bottomRightCorner<L::kCal, L::kCal>();
+    out.sigma_end = s.PK.diagonal().cwiseMax(0.0).cwiseSqrt();
+
     apply_correction(s.x0, start.state, start.calibration);
     applied += s.x0;
     out.correction_norms.push_back(s.x0.cwiseQuotient(scale).norm());

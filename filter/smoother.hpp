@@ -14,6 +14,7 @@
 // Nothing here reads files: the caller replays the samples.
 
 #include <cstddef>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -35,7 +36,7 @@ using CalMatrix = Eigen::Matrix<double, DefaultLayout::kCal, DefaultLayout::kCal
 struct LinearRun {
   Matrix P0;                      ///< prior covariance of x_0
   Vector x0_mean = Vector::Zero();  ///< prior mean of x_0 (non-zero once the start was corrected)
-  std::vector<ErrorStep> steps;   ///< step k (0-based) ends at steps[k].t
+  std::deque<ErrorStep> steps;    ///< step k (0-based) ends at steps[k].t (a deque: no 2× peak while growing)
   struct Zupt {
     std::size_t after_step;       ///< the ZUPT is at the end of steps[after_step]
     Eigen::Vector3d z;            ///< computed velocity of O (m/s)
@@ -59,12 +60,12 @@ struct RunStart {
 /// Navigate the run open loop (the filter with feedback off) and record its linear model.
 LinearRun record_run(const FilterConfig& cfg, const RunStart& start, const SampleReplay& replay);
 
-/// Smoothed error state at the initial epoch, with its covariance.
+/// Smoothed error state at the initial epoch, with its covariance, and at the last epoch.
 struct SmoothedStart {
   Vector x0 = Vector::Zero();
-  Matrix P0 = Matrix::Zero();
-  Vector xK_filtered = Vector::Zero();  ///< RTS only: the forward filter at the last step
-  Matrix PK_filtered = Matrix::Zero();
+  Matrix P0 = Matrix::Zero();  ///< RTS: full; batch: the calibration block (bias states and constants)
+  Vector xK = Vector::Zero();  ///< at the last epoch (= the forward filter's there)
+  Matrix PK = Matrix::Zero();  ///< RTS: full; batch: the calibration block
 };
 
 /// Rauch–Tung–Striebel smoother: forward filter (Joseph updates, as online) and backward pass.
@@ -90,6 +91,8 @@ class BatchSmoother {
     double nnz_factor = 0.0;                   ///< non-zeros of L (fill-in)
     double assemble_s = 0.0, analyse_s = 0.0, factorize_s = 0.0, solve_s = 0.0;
     bool analysed_now = false;
+    bool supernodal = true;                    ///< the method CHOLMOD used
+    double peak_matrix_bytes = 0.0;            ///< J (values + indices) + L as CHOLMOD reports it
   };
   const Stats& stats() const { return stats_; }
 
@@ -102,16 +105,23 @@ class BatchSmoother {
 /// Iterated smoothing: record, smooth, correct the compensation and the initial state with the
 /// smoothed solution, and record again about it.
 struct IteratedSmoothing {
-  models::ImuParameters calibration;  ///< compensation after the last iteration (smoothed estimate)
+  models::ImuParameters calibration;  ///< compensation after the last iteration (smoothed estimate, biases at t_0)
   nav::NavState initial;              ///< corrected initial state
-  Vector sigma;                       ///< √diag of the covariance of the last solve (t_0)
+  Vector sigma;                       ///< √diag of the covariance of the last solve (t_0; calibration states)
   CalMatrix cal_covariance;           ///< covariance of the calibration states (t_0)
+  /// The same at the last epoch: the smoothed biases there, the constants as above.
+  double t_end = 0.0;
+  models::ImuParameters calibration_end;
+  Vector sigma_end;
+  CalMatrix cal_covariance_end;
   int iterations = 0;
   std::vector<double> correction_norms;  ///< scaled size of each iteration's correction
   std::vector<BatchSmoother::Stats> solver_stats;
   std::size_t steps = 0, zupts = 0;
 };
+enum class SmootherKind { Batch, Rts };
 IteratedSmoothing iterated_smooth(const FilterConfig& cfg, RunStart start, const SampleReplay& replay,
-                                  int max_iterations = 3, bool use_rts = false);
+                                  int max_iterations = 3, SmootherKind kind = SmootherKind::Batch,
+                                  BatchSmoother::Method method = BatchSmoother::Method::Supernodal);
 
 }  // namespace rins::filter

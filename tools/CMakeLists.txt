@@ -3,7 +3,8 @@ add_library(rins_tools_lib
   csv.cpp
   log_io.cpp
   pipeline.cpp
-  calibrate.cpp)
+  calibrate.cpp
+  offline.cpp)
 target_include_directories(rins_tools_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rins_tools_lib PUBLIC rins_config rins_filter rins_nav rins_models rins_rotation)
 
@@ -16,6 +17,7 @@ add_executable(rins
   cmd_run.cpp
   cmd_calibrate.cpp
   cmd_fit.cpp
+  cmd_smooth.cpp
   cmd_consistency.cpp
   cmd_observability.cpp
   cmd_tune.cpp)

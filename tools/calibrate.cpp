@@ -157,7 +157,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   out.states_path = in.out_dir / "states.csv";
   StatesWriter states(out.states_path.string(), out.have_truth, in.states_rate_hz, scenario.prior);
   states.offer(f, truth_now(), stream.truth());
-  const ProgressFn filter_progress = stage(progress, 0.0, 0.6);
+  // progress: filter, the two navigation passes, then the offline estimates
+  const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
+  const ProgressFn filter_progress = stage(progress, 0.0, f_end);
   while (stream.next()) {
     stream.guard([&] { f.push(stream.sample()); });
     save();
@@ -188,9 +190,22 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   }
   out.resolved_path = write_resolved_beside(scenario, in.out_dir);
 
-  out.nav_prior = navigate_source(scenario, src, scenario.prior, in.out_dir / "nav_prior.csv", stage(progress, 0.6, 0.8));
+  const double n_mid = 0.5 * (f_end + n_end);
+  out.nav_prior = navigate_source(scenario, src, scenario.prior, in.out_dir / "nav_prior.csv",
+                                  stage(progress, f_end, n_mid));
   out.nav_final = navigate_source(scenario, src, out.estimate.calibration, in.out_dir / "nav_final.csv",
-                                  stage(progress, 0.8, 1.0));
+                                  stage(progress, n_mid, n_end));
+  const double s_end = in.fit ? 0.9 : 1.0;
+  if (in.smooth) {
+    out.smooth = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
+    out.smoothed_path = in.out_dir / "smoothed_calibration.yaml";
+    std::ofstream file(out.smoothed_path);
+    file << calibration_yaml(out.smooth->result.calibration_end,
+                             "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
+                                 " s), as the prior: section of a scenario");
+    if (!file) throw std::runtime_error("cannot write " + out.smoothed_path.string());
+  }
+  if (in.fit) out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
   return out;
 }
 

@@ -4,12 +4,14 @@
 // navigation of the same data with the prior and with the final calibration.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "config/scenario.hpp"
 #include "filter/calibration_filter.hpp"
 #include "filter/report.hpp"
+#include "tools/offline.hpp"
 #include "tools/pipeline.hpp"
 
 namespace rins::tools {
@@ -19,6 +21,9 @@ struct CalibrateInputs {
   std::filesystem::path out_dir;
   double states_rate_hz = 10.0;   ///< rows of states.csv per second; 0 = every sample (the last always)
   bool save_log = false;          ///< simulated: also write imu.csv and truth.csv
+  bool smooth = true;             ///< also run the iterated smoother (offline columns of the table)
+  SmoothOptions smoother;
+  bool fit = true;                ///< also run the paper's fit
 };
 
 struct CalibrateSummary {
@@ -32,7 +37,9 @@ struct CalibrateSummary {
   double t0 = 0.0, t1 = 0.0;
   double wall_s = 0.0;               ///< of the filter pass
   NavigateSummary nav_prior, nav_final;
-  std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path;
+  std::optional<SmoothRun> smooth;   ///< with inputs.smooth
+  std::optional<FitRun> fit;         ///< with inputs.fit
+  std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;
 };
 
 /// Column names of states.csv: t, then per state of DefaultLayout::state_names — navigation
@@ -46,8 +53,8 @@ std::string calibration_yaml(const models::ImuParameters& calibration, const std
 /// Runs the filter over the source, then navigates the source again with the prior and with the
 /// final calibration. Writes `out_dir`/states.csv, calibration.yaml, nav_prior.csv,
 /// nav_final.csv, scenario.resolved.yaml (and imu.csv, truth.csv with save_log). Throws
-/// LogError on bad input. Progress: the filter pass is the first 60 %, the navigation passes
-/// 20 % each.
+/// LogError on bad input. Then, as asked, the iterated smoother and the paper's fit over the
+/// same source (fit.csv and smoothed_calibration.yaml beside the rest).
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& inputs,
                            const ProgressFn& progress = {});
 

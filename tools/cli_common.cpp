@@ -133,7 +133,7 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
     for (const auto& c : commands)
       if (c.app->parsed()) {
         c.run();
-        return kExitOk;
+        return c.status ? c.status() : kExitOk;
       }
     std::cout << app.help();
     return report("no command given", kExitUsage);

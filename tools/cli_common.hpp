@@ -29,6 +29,7 @@ inline constexpr const char* kDefaultScenario = "config/zhang2015.yaml";
 struct Command {
   CLI::App* app = nullptr;
   std::function<void()> run;
+  std::function<int()> status;  ///< the exit status after a successful run (empty: kExitOk)
 };
 
 /// Adds a subcommand with the common footer.

@@ -42,24 +42,94 @@ void print_nav_line(std::ostream& os, const char* which, const NavigateSummary& 
 
 }  // namespace
 
-void print_summary(std::ostream& os, const CalibrateSummary& s) {
-  os << "online calibration at t = " << fixed(s.t1, 3) << " s, residuals to the prior; truth: "
-     << (!s.have_truth              ? "none (give --truth)"
-         : s.truth_from_scenario ? "parameters from the scenario, biases and states from the truth file"
-                                 : "the simulation")
-     << '\n';
+void print_calibration_table(std::ostream& os, const std::vector<filter::CalibrationRow>& table, bool have_truth) {
   constexpr int kName = 14, kNum = 12;
+  os << std::string("parameter") + std::string(kName - 9, ' ') << (have_truth ? right("truth", kNum) : "")
+     << right("estimate", kNum) << right("±3σ", kNum) << (have_truth ? right("error/σ", 10) : "") << "  unit\n";
+  for (const filter::CalibrationRow& r : table) {
+    const int d = decimals(r.unit);
+    std::string name = r.name;
+    name.resize(std::max<std::size_t>(name.size(), kName), ' ');
+    os << name;
+    if (have_truth) os << right(r.truth ? fixed(*r.truth, d) : "-", kNum);
+    os << right(fixed(r.estimate, d), kNum) << right(fixed(3.0 * r.sigma, d), kNum);
+    if (have_truth) os << right(r.sigma > 0.0 && r.error() ? fixed(*r.error() / r.sigma, 2) : "-", 10);
+    os << "  " << r.unit << '\n';
+  }
+}
+
+namespace {
+/// Online | smoothed | paper fit, row by row of the online table (a method without the row: "-").
+void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
+  constexpr int kName = 14, kNum = 10, kSig = 9;
+  const auto find = [](const std::vector<filter::CalibrationRow>* t, const std::string& name) -> const filter::CalibrationRow* {
+    if (t == nullptr) return nullptr;
+    for (const auto& r : *t)
+      if (r.name == name) return &r;
+    return nullptr;
+  };
+  const std::vector<filter::CalibrationRow>* smoothed = s.smooth ? &s.smooth->table : nullptr;
+  const std::vector<filter::CalibrationRow>* fitted = s.fit ? &s.fit->table : nullptr;
   os << std::string("parameter") + std::string(kName - 9, ' ') << (s.have_truth ? right("truth", kNum) : "")
-     << right("estimate", kNum) << right("±3σ", kNum) << (s.have_truth ? right("error/σ", 10) : "") << "  unit\n";
+     << right("online", kNum) << right("±3σ", kSig) << right("smoothed", kNum) << right("±3σ", kSig)
+     << right("paper fit", kNum) << right("±3σ", kSig) << "  unit\n";
   for (const filter::CalibrationRow& r : s.table) {
     const int d = decimals(r.unit);
     std::string name = r.name;
     name.resize(std::max<std::size_t>(name.size(), kName), ' ');
     os << name;
-    if (s.have_truth) os << right(fixed(*r.truth, d), kNum);
-    os << right(fixed(r.estimate, d), kNum) << right(fixed(3.0 * r.sigma, d), kNum);
-    if (s.have_truth) os << right(r.sigma > 0.0 ? fixed(*r.error() / r.sigma, 2) : "-", 10);
+    if (s.have_truth) os << right(r.truth ? fixed(*r.truth, d) : "-", kNum);
+    const filter::CalibrationRow* fit_row = find(fitted, r.name);
+    if (fit_row != nullptr) {  // the fit's values where it determined them
+      const bool dbeta = r.name.rfind("dbeta", 0) == 0;
+      const bool bias = r.name.rfind("accel", 0) == 0;
+      if ((dbeta && !s.fit->result.dbeta_valid) || (!dbeta && !bias && !s.fit->result.lever_valid) ||
+          (bias && !(s.fit->result.sigma_bias_z > 0.0)))
+        fit_row = nullptr;
+    }
+    for (const filter::CalibrationRow* m : {&r, find(smoothed, r.name), fit_row}) {
+      if (m == nullptr) {
+        os << right("-", kNum) << right("", kSig);
+        continue;
+      }
+      os << right(fixed(m->estimate, d), kNum) << right(fixed(3.0 * m->sigma, d), kSig);
+    }
     os << "  " << r.unit << '\n';
+  }
+  if (s.have_truth) {  // RMS of error/σ over the rows each method has, the constants of the paper only
+    os << "error/σ RMS over dbeta and lever arms:";
+    const char* names[] = {"online", "smoothed", "paper fit"};
+    int k = 0;
+    for (const std::vector<filter::CalibrationRow>* t : {&s.table, smoothed, fitted}) {
+      const char* label = names[k++];
+      if (t == nullptr || (t == fitted && !(s.fit->result.dbeta_valid && s.fit->result.lever_valid))) continue;
+      double sum = 0.0;
+      int n = 0;
+      for (const auto& row : *t)
+        if ((row.name.rfind("dbeta", 0) == 0 || row.name.rfind("lever", 0) == 0) && row.error() && row.sigma > 0.0) {
+          sum += std::pow(*row.error() / row.sigma, 2);
+          ++n;
+        }
+      if (n > 0) os << "  " << label << " " << fixed(std::sqrt(sum / n), 2);
+    }
+    os << '\n';
+  }
+}
+}  // namespace
+
+void print_summary(std::ostream& os, const CalibrateSummary& s) {
+  os << "calibration at t = " << fixed(s.t1, 3) << " s, residuals to the prior; truth: "
+     << (!s.have_truth              ? "none (give --truth)"
+         : s.truth_from_scenario ? "parameters from the scenario, biases and states from the truth file"
+                                 : "the simulation")
+     << '\n';
+  if (s.smooth || s.fit) {
+    os << "online: the filter at the end; smoothed: the iterated "
+       << (s.smooth && s.smooth->result.solver_stats.empty() ? "RTS" : "CHOLMOD batch")
+       << " smoother over the whole run (biases at the end); paper fit: Eq 21-23 (rins fit; its bias: the run mean)\n";
+    print_side_by_side(os, s);
+  } else {
+    print_calibration_table(os, s.table, s.have_truth);
   }
   const filter::FilterStats& st = s.stats;
   const double span = s.t1 - s.t0;
@@ -69,9 +139,15 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
      << fixed(s.wall_s > 0.0 ? static_cast<double>(s.samples) / s.wall_s : 0.0, 0) << " samples/s\n";
   print_nav_line(os, "prior", s.nav_prior);
   print_nav_line(os, "final", s.nav_final);
+  if (s.have_truth)
+    os << "  (free inertial from the scenario's nav.initial errors: the Schuler oscillation of the initial attitude "
+          "error dominates these maxima, not the calibration)\n";
   os << "  states       " << s.states_path.string() << '\n'
      << "  calibration  " << s.calibration_path.string() << '\n'
      << "  scenario     " << s.resolved_path.string() << '\n';
+  if (s.smooth)
+    os << "  smoothed     " << s.smoothed_path.string() << "  (" << s.smooth->result.iterations << " iterations, "
+       << fixed(s.smooth->wall_s, 1) << " s)\n";
   if (!s.imu_path.empty())
     os << "  log          " << s.imu_path.string() << '\n' << "  truth        " << s.truth_path.string() << '\n';
 }
@@ -100,6 +176,8 @@ Command add_calibrate(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--save-log", opt->in.save_log, "simulation: also write DIR/imu.csv and DIR/truth.csv")
       ->excludes(opt->log.log);
+  sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
+  sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
   return {sub, [opt] {
             CalibrateInputs in = opt->in;
             if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)

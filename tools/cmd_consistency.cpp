@@ -100,6 +100,7 @@ Command add_consistency(CLI::App& app) {
     std::string nees_at = "prior";
     double min_fraction = 0.9;
     std::string out = "out/consistency";
+    int exit_code = kExitOk;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
@@ -228,9 +229,9 @@ Command add_consistency(CLI::App& app) {
         std::string list;
         for (const auto& f : failed) list += (list.empty() ? "" : ", ") + f;
         os << "INCONSISTENT: " << list << " below " << opt->min_fraction << '\n';
-        os.flush();
-        std::exit(kExitInconsistent);
-      }};
+        opt->exit_code = kExitInconsistent;
+      },
+      [opt] { return opt->exit_code; }};
 }
 
 }  // namespace rins::tools::cli

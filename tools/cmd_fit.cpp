@@ -12,6 +12,7 @@
 #include "filter/paper_fit.hpp"
 #include "tools/commands.hpp"
 #include "tools/csv.hpp"
+#include "tools/offline.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -19,52 +20,6 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kArcsec = kDeg / 3600.0;
 constexpr double kMicroG = models::earth::g0 * 1e-6;
-
-struct FitRun {
-  filter::FitResult result;
-  std::vector<filter::CalibrationRow> table;
-  bool have_truth = false;
-  std::size_t samples = 0;
-  double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
-  std::filesystem::path periods_path, final_path, resolved_path;
-};
-
-/// Free-inertial navigation of the source with the prior, fed to the fit sample by sample.
-FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-                  const ProgressFn& progress) {
-  const WallClock clock;
-  SampleStream stream(source);
-  nav::Navigator navigator(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior,
-                           scenario.nav.vertical);
-  filter::PaperFit fit(options);
-  filter::FitFeed feed(scenario.sim.site.position);
-  Eigen::Vector3d bias_sum = Eigen::Vector3d::Zero();
-  const auto v_true = [&]() -> Eigen::Vector3d {  // the base is at rest without a truth
-    const models::TruthState* truth = stream.truth();
-    if (!truth) return Eigen::Vector3d::Zero();
-    bias_sum += truth->accel_bias_s;
-    return truth->v_n;
-  };
-  FitRun out;
-  out.t0 = stream.sample().t;
-  fit.push(feed.start(navigator, stream.sample(), v_true()));
-  while (stream.next()) {
-    stream.guard([&] { navigator.push(stream.sample()); });
-    fit.push(feed.next(navigator, v_true()));
-    if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
-  }
-  out.t1 = stream.sample().t;
-  out.result = fit.solve();
-  out.wall_s = clock.seconds();
-  out.have_truth = source.has_truth();
-  std::optional<filter::CalibrationTruth> truth;
-  if (out.have_truth)  // parameters from the simulation or the scenario; the mean bias over the run
-    truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth, std::nullopt,
-                                     bias_sum / static_cast<double>(stream.count())};
-  out.table = filter::fit_table(out.result, scenario.prior, truth);
-  if (progress) progress(1.0);
-  return out;
-}
 
 void write_outputs(FitRun& run, const config::Scenario& scenario, const std::filesystem::path& dir) {
   prepare_output_dir(dir);

@@ -2,6 +2,7 @@
 // The `rins` subcommands, one file each (cmd_<name>.cpp).
 
 #include <iosfwd>
+#include <vector>
 
 #include "tools/cli_common.hpp"
 #include "tools/calibrate.hpp"
@@ -14,6 +15,7 @@ Command add_navigate(CLI::App& app);
 Command add_run(CLI::App& app);
 Command add_calibrate(CLI::App& app);
 Command add_fit(CLI::App& app);
+Command add_smooth(CLI::App& app);
 Command add_allan(CLI::App& app);
 Command add_consistency(CLI::App& app);
 Command add_observability(CLI::App& app);
@@ -23,5 +25,7 @@ Command add_tune(CLI::App& app);
 void print_summary(std::ostream& os, const SimulateSummary& s);
 void print_summary(std::ostream& os, const NavigateSummary& s);
 void print_summary(std::ostream& os, const CalibrateSummary& s);
+/// The calibration table: parameter, truth, estimate, ±3σ, error/σ, unit.
+void print_calibration_table(std::ostream& os, const std::vector<filter::CalibrationRow>& table, bool have_truth);
 
 }  // namespace rins::tools::cli

@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("rins ") + RINS_VERSION);
   app.require_subcommand(0, 1);
   const std::vector<Command> commands = {add_simulate(app), add_navigate(app), add_run(app),
-                                         add_calibrate(app), add_fit(app), add_allan(app), add_consistency(app), add_observability(app),
+                                         add_calibrate(app), add_fit(app), add_smooth(app), add_allan(app), add_consistency(app), add_observability(app),
                                          add_tune(app)};
   app.footer(std::string(kExitStatusHelp) + "\nRun 'rins <command> --help' for the options of a command.");
   return run_main(app, commands, argc, argv);

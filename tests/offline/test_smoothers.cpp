@@ -51,6 +51,13 @@ TEST(Smoothers, RtsAndCholmodBatchAgreeOnTheSameLinearization) {
                 run.zupts.size(), dx_rel, dx, dP_rel, dP, st.unknowns, st.nnz_matrix, st.nnz_factor, st.factorize_s);
     EXPECT_LE(dx_rel, 1e-8);
     EXPECT_LE(dP_rel, 1e-8);
+    // and at the last epoch, where the smoothed state is the forward filter's
+    const auto xrK = rts.xK.tail<L::kCal>(), xbK = b.xK.tail<L::kCal>();
+    const auto PrK = rts.PK.bottomRightCorner<L::kCal, L::kCal>(), PbK = b.PK.bottomRightCorner<L::kCal, L::kCal>();
+    const double dxK = (xrK - xbK).norm() / xrK.norm(), dPK = (PrK - PbK).norm() / PrK.norm();
+    std::printf("[measured]   at the last epoch: state %.2e, covariance %.2e (rel)\n", dxK, dPK);
+    EXPECT_LE(dxK, 1e-8);
+    EXPECT_LE(dPK, 1e-8);
   }
 }
 

@@ -71,7 +71,7 @@ add_test(NAME cli_calibrate
 set_tests_properties(cli_calibrate PROPERTIES TIMEOUT 600)
 rins_cli_test(cli_calibrate_log_truth 0 "truth: parameters from the scenario, biases and states from the truth file"
   calibrate --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --out ${RINS_CLI_OUT}/cal_log)
-rins_cli_test(cli_calibrate_log_no_truth 0 "parameter +estimate +±3σ +unit"
+rins_cli_test(cli_calibrate_log_no_truth 0 "^parameter +online +±3σ +smoothed +±3σ +paper fit +±3σ +unit$"
   calibrate --log ${RINS_CLI_OUT}/sim/imu.csv --out ${RINS_CLI_OUT}/cal_log_no_truth)
 set_tests_properties(cli_calibrate_log_truth cli_calibrate_log_no_truth PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
 rins_cli_test(cli_calibrate_bad_nan 2 "rins: error: .*bad_nan\\.csv:4: column 'dtheta_y': NaN"
@@ -84,5 +84,22 @@ rins_cli_test(cli_calibrate_truth_needs_log 2 "rins: error: --truth requires --l
   calibrate --truth ${RINS_CLI_DATA}/truth_mismatch.csv --out ${RINS_CLI_OUT}/cal_truth_no_log)
 rins_cli_test(cli_calibrate_negative_rate 2 "rins: error: --states-rate-hz"
   calibrate --duration-s 1 --states-rate-hz -1 --out ${RINS_CLI_OUT}/cal_negative_rate)
+rins_cli_test(cli_calibrate_online_only 0 "parameter +truth +estimate +±3σ +error/σ +unit"
+  calibrate --duration-s 60 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_online_only)
+
+# rins smooth: the iterated smoothers, their figures, bad input
+rins_cli_test(cli_smooth 0 "^smoother: batch least squares, CHOLMOD supernodal LLᵀ, natural ordering"
+  smooth --duration-s 120 --out ${RINS_CLI_OUT}/smooth)
+rins_cli_test(cli_smooth_rts 0 "^smoother: RTS, [0-9]+ iterations"
+  smooth --duration-s 120 --method rts --out ${RINS_CLI_OUT}/smooth_rts)
+rins_cli_test(cli_smooth_simplicial 0 "CHOLMOD simplicial"
+  smooth --duration-s 60 --cholmod simplicial --iterations 1 --out ${RINS_CLI_OUT}/smooth_simplicial)
+rins_cli_test(cli_smooth_log_truth 0 "^parameter +truth +estimate +±3σ +error/σ +unit"
+  smooth --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --out ${RINS_CLI_OUT}/smooth_log)
+set_tests_properties(cli_smooth_log_truth PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
+rins_cli_test(cli_smooth_bad_method 2 "rins: error: .*--method" smooth --method kalman --out ${RINS_CLI_OUT}/smooth_bad)
+rins_cli_test(cli_smooth_bad_iterations 2 "rins: error: .*--iterations" smooth --iterations 0 --out ${RINS_CLI_OUT}/smooth_bad)
+rins_cli_test(cli_smooth_bad_nan 2 "rins: error: .*bad_nan\\.csv:4: column 'dtheta_y': NaN"
+  smooth --log ${RINS_CLI_DATA}/bad_nan.csv --out ${RINS_CLI_OUT}/smooth_bad_nan)
 rins_cli_test(cli_help_calibrate 0 "calibrate +Online calibration filter" --help)
 rins_cli_test(cli_calibrate_help 0 "--states-rate-hz" calibrate --help)

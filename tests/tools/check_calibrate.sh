@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # check_calibrate.sh RINS DIR: `rins calibrate --duration-s 120 --out DIR` on the default
-# scenario exits 0, prints the table with every row and the statistics, and writes states.csv
-# (every state, 10 Hz), calibration.yaml, nav_prior.csv, nav_final.csv, scenario.resolved.yaml
+# scenario exits 0, prints the side-by-side table (online | smoothed | paper fit) with every row and the statistics, and writes states.csv
+# (every state, 10 Hz), calibration.yaml, smoothed_calibration.yaml, nav_prior.csv, nav_final.csv, scenario.resolved.yaml
 # and no IMU log.
 set -uo pipefail
 rins=$1
@@ -19,12 +19,16 @@ printf '%s\n' "$output"
 
 has() { grep -Eq -- "$1" <<<"$output" || fail "output does not match /$1/"; }
 num='-?[0-9]+\.[0-9]+'
-has "^parameter +truth +estimate +±3σ +error/σ +unit$"
+has "^parameter +truth +online +±3σ +smoothed +±3σ +paper fit +±3σ +unit$"
 for row in dbeta_ax:arcsec dbeta_ay:arcsec lever_y_y:mm lever_y_z:mm lever_z_y:mm lever_z_z:mm R_ay:mm theta_ay:deg \
   R_az:mm theta_az:deg gyro_drift_x:deg/h gyro_drift_y:deg/h gyro_drift_z:deg/h accel_bias_x:ug accel_bias_y:ug \
   accel_bias_z:ug; do
-  has "^${row%%:*} +$num +$num +$num +$num +${row#*:}$"
+  has "^${row%%:*} +$num +$num +$num +$num +$num +(($num +$num)|-) +${row#*:}$"
 done
+has "^online: the filter at the end; smoothed: the iterated CHOLMOD batch smoother"
+has "^  smoothed     .*smoothed_calibration\.yaml  \([0-9]+ iterations, $num s\)$"
+[[ -s $dir/smoothed_calibration.yaml ]] || fail "no smoothed_calibration.yaml"
+grep -Eq '^prior:' "$dir/smoothed_calibration.yaml" || fail "smoothed_calibration.yaml is not a prior: section"
 has "^filter: 2400 samples \(120\.000 s\), ZUPTs [0-9]+ accepted / [0-9]+ rejected by the gate, 0 covariance health failures; $num s wall time, [0-9]+ samples/s$"
 has "^navigation with the prior calibration: max horizontal velocity error $num mm/s"
 has "^navigation with the final calibration: max horizontal velocity error $num mm/s"

@@ -1,0 +1,101 @@
+#include "tools/offline.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "nav/navigator.hpp"
+
+namespace rins::tools {
+
+FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
+                  const ProgressFn& progress) {
+  const WallClock clock;
+  SampleStream stream(source);
+  nav::Navigator navigator(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior,
+                           scenario.nav.vertical);
+  filter::PaperFit fit(options);
+  filter::FitFeed feed(scenario.sim.site.position);
+  Eigen::Vector3d bias_sum = Eigen::Vector3d::Zero();
+  const auto v_true = [&]() -> Eigen::Vector3d {  // the base is at rest without a truth
+    const models::TruthState* truth = stream.truth();
+    if (!truth) return Eigen::Vector3d::Zero();
+    bias_sum += truth->accel_bias_s;
+    return truth->v_n;
+  };
+  FitRun out;
+  out.t0 = stream.sample().t;
+  fit.push(feed.start(navigator, stream.sample(), v_true()));
+  while (stream.next()) {
+    stream.guard([&] { navigator.push(stream.sample()); });
+    fit.push(feed.next(navigator, v_true()));
+    if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
+  }
+  out.t1 = stream.sample().t;
+  out.result = fit.solve();
+  out.wall_s = clock.seconds();
+  out.have_truth = source.has_truth();
+  std::optional<filter::CalibrationTruth> truth;
+  if (out.have_truth)  // parameters from the simulation or the scenario; the mean bias over the run
+    truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth, std::nullopt,
+                                     bias_sum / static_cast<double>(stream.count())};
+  out.table = filter::fit_table(out.result, scenario.prior, truth);
+  if (progress) progress(1.0);
+  return out;
+}
+
+SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
+                        const ProgressFn& progress) {
+  const WallClock clock;
+  SmoothRun out;
+  filter::RunStart start;
+  {
+    SampleStream stream(source);
+    start = {initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior,
+             scenario.sim.site.position};
+    out.t0 = stream.sample().t;
+  }
+  std::optional<models::TruthState> last_truth;
+  int pass = 0;
+  const double passes = std::max(1, options.iterations);
+  const filter::SampleReplay replay = [&](const std::function<void(const models::ImuSample&)>& sink) {
+    SampleStream stream(source);
+    std::size_t n = 0;
+    while (stream.next()) {
+      stream.guard([&] { sink(stream.sample()); });
+      if (progress && ++n % kProgressEvery == 0) progress(std::min(1.0, (pass + stream.fraction()) / passes));
+    }
+    out.samples = n;
+    out.t1 = stream.sample().t;
+    if (stream.truth()) last_truth = *stream.truth();
+    ++pass;
+  };
+  out.result = filter::iterated_smooth(scenario.filter, start, replay, options.iterations, options.kind,
+                                       options.method);
+  out.wall_s = clock.seconds();
+  out.have_truth = source.has_truth() && last_truth.has_value();
+  std::optional<filter::CalibrationTruth> truth;
+  if (out.have_truth)
+    truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth,
+                                     last_truth->gyro_bias_s, last_truth->accel_bias_s};
+  filter::Estimate e;
+  e.t = out.result.t_end;
+  e.calibration = out.result.calibration_end;
+  e.sigma = out.result.sigma_end;
+  e.error_state = filter::Vector::Zero();
+  filter::Matrix P = filter::Matrix::Zero();
+  P.bottomRightCorner<filter::DefaultLayout::kCal, filter::DefaultLayout::kCal>() = out.result.cal_covariance_end;
+  out.table = filter::calibration_table(e, P, scenario.prior, truth);
+  if (progress) progress(1.0);
+  return out;
+}
+
+double peak_rss_bytes() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  return static_cast<double>(u.ru_maxrss) * 1024.0;  // Linux: kilobytes
+}
+
+}  // namespace rins::tools

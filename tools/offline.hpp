@@ -1,0 +1,58 @@
+#pragma once
+// The work behind `rins fit` and `rins smooth` (and the offline columns of `rins calibrate`):
+// the paper's batch fit and the iterated smoothers over a SampleSource, with their calibration
+// tables. Nothing here parses the command line.
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "config/scenario.hpp"
+#include "filter/paper_fit.hpp"
+#include "filter/report.hpp"
+#include "filter/smoother.hpp"
+#include "tools/pipeline.hpp"
+
+namespace rins::tools {
+
+/// The paper's fit over a source (free-inertial navigation with the prior).
+struct FitRun {
+  filter::FitResult result;
+  std::vector<filter::CalibrationRow> table;
+  bool have_truth = false;
+  std::size_t samples = 0;
+  double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
+  std::filesystem::path periods_path, final_path, resolved_path;
+};
+
+/// Free-inertial navigation of the source with the prior, fed to the fit sample by sample.
+/// Throws LogError on bad input.
+FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
+                  const ProgressFn& progress = {});
+
+struct SmoothOptions {
+  filter::SmootherKind kind = filter::SmootherKind::Batch;
+  filter::BatchSmoother::Method method = filter::BatchSmoother::Method::Supernodal;
+  int iterations = 3;  ///< at most; stops when a re-linearization no longer moves the solution
+};
+
+/// The iterated smoother over a source: the samples are replayed once per iteration.
+struct SmoothRun {
+  filter::IteratedSmoothing result;
+  /// At the last epoch (the biases smoothed there; Δβ and lever arms are constants), in the
+  /// layout of the online filter's table, so the two compare row by row.
+  std::vector<filter::CalibrationRow> table;
+  bool have_truth = false;
+  std::size_t samples = 0;
+  double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
+};
+
+/// Throws LogError on bad input, std::invalid_argument on a filter configuration the smoother
+/// cannot use (e.g. a random walk on a constant).
+SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
+                        const ProgressFn& progress = {});
+
+/// Peak resident memory of this process so far (bytes; 0 where unknown).
+double peak_rss_bytes();
+
+}  // namespace rins::tools
