@@ -70,6 +70,20 @@ config::Scenario LogOptions::load(const ScenarioOptions& scenario) const {
   return scenario.load(dir.empty() ? "." : dir);
 }
 
+void LogOptions::simulation_only(CLI::App& app) const {
+  for (const char* name : {"--seed", "--duration-s"}) {
+    CLI::Option* o = app.get_option(name);
+    o->excludes(log)->description(o->get_description() + "; simulation only");
+  }
+}
+
+std::pair<config::Scenario, SampleSource> LogOptions::resolve(const ScenarioOptions& scenario) const {
+  if (log->count() > 0) return {load(scenario), source};
+  std::pair<config::Scenario, SampleSource> out{scenario.load(), SampleSource{}};
+  out.second.simulation = out.first.sim;
+  return out;
+}
+
 Command add_scenario_command(CLI::App& app, const std::string& name, const std::string& description,
                              const std::string& default_out,
                              std::function<void(const config::Scenario&, const std::filesystem::path&)> work) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/scenario.hpp"
@@ -58,6 +59,11 @@ struct LogOptions {
   void add_to(CLI::App& app, bool required, const std::string& truth_help);
   /// The scenario: --config, else the resolved scenario beside the log, else the default.
   config::Scenario load(const ScenarioOptions& scenario) const;
+  /// For a command that simulates without --log: --seed and --duration-s (added with
+  /// `scenario`) exclude --log and say "simulation only".
+  void simulation_only(CLI::App& app) const;
+  /// The scenario and the samples: the log (scenario as load()), else the scenario's simulation.
+  std::pair<config::Scenario, SampleSource> resolve(const ScenarioOptions& scenario) const;
 };
 
 /// A command over one scenario, with --config, --seed, --duration-s and --out DIR (default

@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 #include <string_view>
+#include <tuple>
 
 #include "tools/calibrate.hpp"
 #include "tools/commands.hpp"
@@ -168,9 +169,7 @@ Command add_calibrate(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/true);
   opt->log.add_to(*sub, /*required=*/false,
                   "truth CSV with the log's times: truth column (parameters from the scenario) and errors");
-  for (const char* name : {"--seed", "--duration-s"})
-    sub->get_option(name)->excludes(opt->log.log)->description(sub->get_option(name)->get_description() +
-                                                               "; simulation only");
+  opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--states-rate-hz", opt->in.states_rate_hz, "rows of states.csv per second (0: every sample)")
       ->capture_default_str();
@@ -184,13 +183,7 @@ Command add_calibrate(CLI::App& app) {
               throw InputError("--states-rate-hz must be a number >= 0 (0: every sample)");
             in.out_dir = opt->out;
             config::Scenario scenario;
-            if (opt->log.log->count() > 0) {
-              scenario = opt->log.load(opt->scenario);
-              in.source = opt->log.source;
-            } else {
-              scenario = opt->scenario.load();
-              in.source.simulation = scenario.sim;
-            }
+            std::tie(scenario, in.source) = opt->log.resolve(opt->scenario);
             CalibrateSummary s;
             {
               Progress progress("calibrate");

@@ -156,10 +156,7 @@ Command add_fit(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/true);
   opt->log.add_to(*sub, /*required=*/false,
                   "truth CSV with the log's times: truth column (parameters from the scenario)");
-  for (const char* name : {"--seed", "--duration-s"})
-    sub->get_option(name)
-        ->excludes(opt->log.log)
-        ->description(sub->get_option(name)->get_description() + "; simulation only");
+  opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--trend-order", opt->trend_order, "polynomial trend per period (1: the paper's C t + D)")
       ->check(CLI::Range(0, 5))
@@ -168,10 +165,7 @@ Command add_fit(CLI::App& app) {
       "--bias-calibrated-z-up", opt->z_up,
       "the prior accelerometer bias is the Z-up equivalent bias (paper 3.1): dbeta from the Z-down periods alone");
   return {sub, [opt] {
-            const bool from_log = opt->log.log->count() > 0;
-            const config::Scenario scenario = from_log ? opt->log.load(opt->scenario) : opt->scenario.load();
-            SampleSource source = from_log ? opt->log.source : SampleSource{};
-            if (!from_log) source.simulation = scenario.sim;
+            const auto [scenario, source] = opt->log.resolve(opt->scenario);
             filter::FitOptions o = filter::fit_options_for(scenario.sim.site);
             o.trend_order = opt->trend_order;
             o.bias_calibrated_z_up = opt->z_up;

@@ -93,10 +93,7 @@ Command add_smooth(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/true);
   opt->log.add_to(*sub, /*required=*/false,
                   "truth CSV with the log's times: truth column (parameters from the scenario)");
-  for (const char* name : {"--seed", "--duration-s"})
-    sub->get_option(name)
-        ->excludes(opt->log.log)
-        ->description(sub->get_option(name)->get_description() + "; simulation only");
+  opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   const std::map<std::string, filter::SmootherKind> kinds{{"batch", filter::SmootherKind::Batch},
                                                           {"rts", filter::SmootherKind::Rts}};
@@ -114,10 +111,7 @@ Command add_smooth(CLI::App& app) {
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
   return {sub, [opt] {
-            const bool from_log = opt->log.log->count() > 0;
-            const config::Scenario scenario = from_log ? opt->log.load(opt->scenario) : opt->scenario.load();
-            SampleSource source = from_log ? opt->log.source : SampleSource{};
-            if (!from_log) source.simulation = scenario.sim;
+            const auto [scenario, source] = opt->log.resolve(opt->scenario);
             SmoothRun run;
             {
               Progress progress("smooth");

@@ -15,13 +15,17 @@
 
 namespace rins::tools {
 
-/// The paper's fit over a source (free-inertial navigation with the prior).
-struct FitRun {
-  filter::FitResult result;
-  std::vector<filter::CalibrationRow> table;
+/// What an offline estimate over a source reports.
+struct OfflineRun {
+  std::vector<filter::CalibrationRow> table;  ///< residuals to the prior, report units
   bool have_truth = false;
-  std::size_t samples = 0;
+  std::size_t samples = 0;                    ///< after the initial epoch
   double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
+};
+
+/// The paper's fit over a source (free-inertial navigation with the prior).
+struct FitRun : OfflineRun {
+  filter::FitResult result;
   std::filesystem::path periods_path, final_path, resolved_path;
 };
 
@@ -37,14 +41,10 @@ struct SmoothOptions {
 };
 
 /// The iterated smoother over a source: the samples are replayed once per iteration.
-struct SmoothRun {
+/// Its table is at the last epoch (the biases smoothed there; Δβ and lever arms are constants),
+/// in the layout of the online filter's table, so the two compare row by row.
+struct SmoothRun : OfflineRun {
   filter::IteratedSmoothing result;
-  /// At the last epoch (the biases smoothed there; Δβ and lever arms are constants), in the
-  /// layout of the online filter's table, so the two compare row by row.
-  std::vector<filter::CalibrationRow> table;
-  bool have_truth = false;
-  std::size_t samples = 0;
-  double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
 };
 
 /// Throws LogError on bad input, std::invalid_argument on a filter configuration the smoother
