@@ -15,8 +15,9 @@
 //   (it is 1.5σ, so it would fail on some other seeds).
 // - ARW: σ(ln) ≈ 0.07 (the Fisher information of a tilt random walk seen through ZUPTs in VRW,
 //   T ω0 / 8 per horizontal axis with ω0 = g ARW / VRW = 0.073 rad/s, gives 0.062), so the 10 %
-//   target is 1.4σ; over 20 seeds the estimate scatters by 0.078 in ln around −0.05 ± 0.02, and
-//   15 of 20 fall within 10 %. This run (seed 1, ARW x0.84) is one of the 5 that do not.
+//   target is 1.4σ: it holds for about 85–90 % of 1 h runs and cannot hold for every one. This
+//   run (seed 1, ARW ×0.84, −2.5σ) is one of those that miss; ArwOverFortyOneHourRuns below
+//   checks that the tuner is unbiased and its σ right over 40 runs.
 // - gyro bias random walk: not identified in an hour: the likelihood changes by < 0.1 between
 //   0.1x and 1x the truth (and falls by ~5 at 10x), so the search ends anywhere below the truth.
 // For these two the target is reported (NOT MET), not asserted; the assertions are that
@@ -29,6 +30,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <thread>
+#include <vector>
 
 #include "tune/tune_support.hpp"
 
@@ -74,6 +77,54 @@ TEST(TuneRecovery, OneHourRunStartedFiveTimesOff) {
     }
   }
   EXPECT_GT(r.log_likelihood, r.start_log_likelihood);
+}
+
+// ARW from one 1 h run, over many runs: is the tuner unbiased, and is its stated σ(ln) the
+// spread it has? Then the 10 % is a statement about that spread: with σ(ln) ≈ 0.07 it
+// holds for about 85–90 % of 1 h runs and cannot hold for every one. ARW alone is tuned (the
+// others at the truth; the joint search gives the same ARW to 3 digits on seed 1: ×0.844), from
+// ×5, on seeds 1–40 — seeds 1–20 alone give mean ln −0.048 ± 0.018, seeds 21–40 +0.011 ± 0.012:
+// the first set is a 2.7σ draw, not a bias of the tuner.
+TEST(TuneRecovery, ArwOverFortyOneHourRuns) {
+  constexpr int kRuns = 40;
+  std::vector<double> ln_ratio(kRuns), sigma(kRuns);
+  const auto work = [&](int first) {
+    for (int k = first; k < kRuns; k += 2) {
+      config::Scenario s = load_shipped("zhang2015");
+      s.sim.seed = static_cast<std::uint64_t>(k + 1);
+      const filter::TuningRun run = simulate_run(s);
+      const double truth = filter::truth_equivalent(s.sim.noise, TuneParam::gyro_arw);
+      filter::FilterConfig start = s.filter;
+      filter::value(start, TuneParam::gyro_arw) = 5.0 * truth;
+      filter::TuneOptions o;
+      o.params = {TuneParam::gyro_arw};
+      const filter::TuneResult r = filter::tune(run, start, o);
+      ln_ratio[static_cast<std::size_t>(k)] = std::log(r.values[0] / truth);
+      sigma[static_cast<std::size_t>(k)] = r.sigma_ln[0];
+    }
+  };
+  std::thread other(work, 1);
+  work(0);
+  other.join();
+  double mean = 0.0, sd = 0.0, mean_sigma = 0.0;
+  int within = 0;
+  for (int k = 0; k < kRuns; ++k) {
+    mean += ln_ratio[static_cast<std::size_t>(k)] / kRuns;
+    mean_sigma += sigma[static_cast<std::size_t>(k)] / kRuns;
+    within += std::abs(std::exp(ln_ratio[static_cast<std::size_t>(k)]) - 1.0) <= 0.1;
+  }
+  for (double x : ln_ratio) sd += (x - mean) * (x - mean) / (kRuns - 1);
+  sd = std::sqrt(sd);
+  const double se = sd / std::sqrt(static_cast<double>(kRuns));
+  // the share of runs within 10 % that an unbiased estimator with the stated σ would have
+  const double expected = std::erf(std::log(1.1) / (mean_sigma * std::sqrt(2.0)));
+  std::printf("[measured] ARW over %d 1 h runs: mean ln(tuned/truth) %+.4f ± %.4f (SE), spread %.4f, stated σ(ln) %.4f; "
+              "within 10 %%: %d of %d (%.0f %% expected from the stated σ)\n",
+              kRuns, mean, se, sd, mean_sigma, within, kRuns, 100.0 * expected);
+  EXPECT_LE(std::abs(mean), 2.0 * se) << "the tuner is biased";
+  EXPECT_LT(std::abs(mean), 0.05);
+  EXPECT_GT(sd / mean_sigma, 0.7) << "the stated σ overstates the spread";
+  EXPECT_LT(sd / mean_sigma, 1.4) << "the stated σ understates the spread";
 }
 
 }  // namespace
