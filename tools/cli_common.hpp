@@ -28,6 +28,8 @@ inline constexpr const char* kDefaultScenario = "config/zhang2015.yaml";
 
 /// A subcommand: its CLI11 app and what to do when it is chosen.
 struct Command {
+  Command(CLI::App* a, std::function<void()> r, std::function<int()> s = {})
+      : app(a), run(std::move(r)), status(std::move(s)) {}
   CLI::App* app = nullptr;
   std::function<void()> run;
   std::function<int()> status;  ///< the exit status after a successful run (empty: kExitOk)
