@@ -184,6 +184,7 @@ void scenario_schema(V& v, Scenario& s) {
     r.num("zupt_rate_hz", f.zupt_rate_hz, 1.0, kNonNeg);
     r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, kMm, kPositive);
     r.num("gate_chi2", f.gate_chi2, 1.0, kNonNeg);
+    r.num("zupt_skip_accel_jump_deg_s2", f.zupt_skip_accel_jump_rad_s2, kDeg, kNonNeg);
     r.boolean("known_position", f.known_position);
     r.num("position_sigma_m", f.position_sigma_m, 1.0, kPositive);
     r.boolean("feedback", f.feedback);

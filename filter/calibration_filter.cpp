@@ -32,6 +32,7 @@ void validate(const FilterConfig& c) {
   need(nonneg(c.zupt_rate_hz), "zupt_rate_hz must be >= 0");
   need(pos(c.zupt_sigma_m_s), "zupt_sigma must be > 0");
   need(nonneg(c.gate_chi2), "gate_chi2 must be >= 0");
+  need(nonneg(c.zupt_skip_accel_jump_rad_s2), "zupt_skip_accel_jump must be >= 0");
   need(pos(c.position_sigma_m), "position_sigma must be > 0");
   need(pos(c.vertical_loop_period_s), "vertical_loop_period_s must be > 0");
 }
@@ -119,6 +120,14 @@ void CalibrationFilter::push(const models::ImuSample& s) {
   const double dt = s.t - t_last_;
   t_last_ = s.t;
   ++stats_.samples;
+  {
+    const rotation::GimbalState& g = nav_.last_encoder().at_end;
+    accel_jump_ = have_accel_prev_ ? std::max(std::abs(g.accel_x - accel_x_prev_), std::abs(g.accel_z - accel_z_prev_))
+                                   : 0.0;
+    accel_x_prev_ = g.accel_x;
+    accel_z_prev_ = g.accel_z;
+    have_accel_prev_ = true;
+  }
 
   // integrate the rotating blocks of F over the sample (trapezoidal attitude)
   const Eigen::Matrix3d C_now = nav_.state().q_s_n.toRotationMatrix();
@@ -142,7 +151,10 @@ void CalibrationFilter::push(const models::ImuSample& s) {
   if (due_zupt) {
     since_zupt_ = 0.0;
     bool any = false;
-    any |= zupt();
+    if (compensation_unreliable())
+      ++stats_.zupt_skipped;
+    else
+      any |= zupt();
     if (cfg_.known_position) any |= known_position_update();
     if (any && cfg_.feedback) inject();
   }
@@ -158,6 +170,10 @@ void CalibrationFilter::propagate() {
   if (observer_) observer_->on_step(step_);
   ++stats_.propagations;
   check("propagation");
+}
+
+bool CalibrationFilter::compensation_unreliable() const {
+  return cfg_.zupt_skip_accel_jump_rad_s2 > 0.0 && accel_jump_ > cfg_.zupt_skip_accel_jump_rad_s2;
 }
 
 bool CalibrationFilter::zupt() {

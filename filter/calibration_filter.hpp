@@ -8,6 +8,7 @@
 // read estimates() whenever needed. push() allocates nothing.
 
 #include <cstdint>
+#include <numbers>
 #include <string>
 
 #include <Eigen/Core>
@@ -55,6 +56,9 @@ struct FilterConfig {
   double zupt_rate_hz = 10.0;         ///< ZUPT updates; 0 = every sample
   double zupt_sigma_m_s = 1e-4;       ///< σ of each ZUPT component
   double gate_chi2 = 16.27;           ///< NIS threshold of a ZUPT (3 dof; 16.27 = 99.9 %); 0 = no gate
+  /// A ZUPT is skipped at a sample where the encoder-derived angular acceleration of a gimbal
+  /// jumped by more than this (rad/s²; 0 = never skip): see CalibrationFilter.
+  double zupt_skip_accel_jump_rad_s2 = std::numbers::pi / 180.0;  // 1°/s²
   bool known_position = false;        ///< also update with the surveyed position of O
   double position_sigma_m = 0.01;
   bool feedback = true;               ///< closed loop: inject and reset after every update
@@ -80,6 +84,9 @@ struct FilterStats {
   std::uint64_t propagations = 0;
   std::uint64_t zupt_accepted = 0;
   std::uint64_t zupt_rejected = 0;
+  /// ZUPTs not made because the lever-arm compensation of that sample is unreliable (the
+  /// sample just after a jump of a gimbal's angular acceleration; see CalibrationFilter)
+  std::uint64_t zupt_skipped = 0;
   std::uint64_t position_accepted = 0;
   std::uint64_t position_rejected = 0;
   std::uint64_t health_failures = 0;  ///< covariance checks that failed (reported, never fatal)
@@ -140,6 +147,7 @@ class CalibrationFilter {
   bool known_position_update();
   void inject();
   void check(const char* where);
+  bool compensation_unreliable() const;
 
   FilterConfig cfg_;
   models::ImuParameters prior_;
@@ -158,6 +166,19 @@ class CalibrationFilter {
   std::string health_message_;
   NavRows scratch_;
   double t_last_;
+  // The compensated velocity of O carries (ω̂ − ω) × r of each accelerometer, ω̂ the gimbal rate
+  // extrapolated from the encoders to the sample (rotation/encoder.hpp): exact while the angular
+  // acceleration α is constant, off by about ¼ Δα dt for a sample after a jump Δα (a ramp of a
+  // turn starting or ending) — 0.15 mm/s for a 30°/s² flip at 20 Hz and a 25 mm arm, 150 times
+  // the shipped ZUPT σ — and the error model predicts the lever-arm effect with the same ω̂, so
+  // such a ZUPT also mis-scales the lever-arm estimate (with ZUPTs at every sample: lever-arm NEES
+  // 219 over 50 runs). The ZUPT of a sample where the estimated α of a gimbal changed by more than
+  // zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
+  // kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
+  // the same terms.
+  double accel_jump_ = 0.0;  // rad/s², of the last sample, the larger of the two gimbals
+  double accel_x_prev_ = 0.0, accel_z_prev_ = 0.0;
+  bool have_accel_prev_ = false;
 };
 
 }  // namespace rins::filter

@@ -112,6 +112,32 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
   EXPECT_LT(post.mean[2], 0.1 * prior.mean[2]);
 }
 
+// ZUPTs at every sample (20 Hz) see the sample after each ramp kink of a turn, where the
+// encoder-extrapolated gimbal rate — and the lever-arm compensation and model — is off (see
+// CalibrationFilter): without skipping those ZUPTs the lever-arm ANEES ends two orders of
+// magnitude above its bounds after the first flip; with the shipped rule it is consistent. (At
+// 10 Hz the shipped scheme's kinks fall on samples between ZUPTs, which hid this.)
+TEST(Consistency, ZuptsAtEverySampleStayConsistentThroughTheFlips) {
+  filter::SimulationSetup setup = tuned(1300.0);  // two flips
+  setup.filter.zupt_rate_hz = 0.0;
+  filter::ConsistencyOptions o;
+  const filter::ConsistencyResult r = filter::run_consistency(setup, o);
+  setup.filter.zupt_skip_accel_jump_rad_s2 = 0.0;
+  const filter::ConsistencyResult no_skip = filter::run_consistency(setup, o);
+  const auto& p = r.at(NeesAt::Prior).mean;
+  const auto& q = no_skip.at(NeesAt::Prior).mean;
+  std::printf("[measured] ZUPT every sample, 50 x 1300 s: time-mean ANEES state %.2f, lever y %.2f, lever z %.2f, "
+              "dbeta %.2f; whiteness %.3f inside; without the skip rule: state %.1f, lever y %.1f, lever z %.1f, "
+              "whiteness %.3f\n",
+              p[0], p[7], p[8], p[6], r.whiteness_inside, q[0], q[7], q[8], no_skip.whiteness_inside);
+  for (int c = 0; c < filter::kNeesChecks; ++c) {
+    const std::size_t ci = static_cast<std::size_t>(c);
+    EXPECT_TRUE(r.nees_bounds[ci].contains(p[ci])) << filter::nees_check_name(c) << " " << p[ci];
+  }
+  EXPECT_GE(r.nis_inside, 0.9);
+  EXPECT_GT(q[7], 10.0 * r.nees_bounds[7].upper);  // the failure the rule removes
+}
+
 // The test 2: the same filter with its noise ×0.1 is flagged.
 TEST(Consistency, MistunedFilterIsFlagged) {
   filter::SimulationSetup setup = tuned(600.0);

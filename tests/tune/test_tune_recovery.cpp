@@ -68,6 +68,7 @@ TEST(TuneRecovery, OneHourRunStartedFiveTimesOff) {
       const double deficit = r.log_likelihood - filter::log_likelihood(run, c);
       std::printf("[measured] %-14s log-likelihood with the true value: %.2f below the optimum\n", filter::name(p), deficit);
       EXPECT_LT(deficit, 4.5) << filter::name(p) << ": the data reject the truth";
+      EXPECT_GT(deficit, -1.0) << filter::name(p) << ": the search stopped short of the maximum";
       if (p == TuneParam::gyro_bias_rw) {
         EXPECT_TRUE(std::isnan(r.sigma_ln[i]) || r.sigma_ln[i] > 0.5) << "σ(ln) " << r.sigma_ln[i];
       }
