@@ -135,7 +135,8 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   const filter::FilterStats& st = s.stats;
   const double span = s.t1 - s.t0;
   os << "filter: " << s.samples << " samples (" << fixed(span, 3) << " s), ZUPTs " << st.zupt_accepted
-     << " accepted / " << st.zupt_rejected << " rejected by the gate, " << st.health_failures
+     << " accepted / " << st.zupt_rejected << " rejected by the gate / " << st.zupt_skipped
+     << " skipped at ramp kinks, " << st.health_failures
      << " covariance health failures; " << fixed(s.wall_s, 3) << " s wall time, "
      << fixed(s.wall_s > 0.0 ? static_cast<double>(s.samples) / s.wall_s : 0.0, 0) << " samples/s\n";
   print_nav_line(os, "prior", s.nav_prior);
