@@ -116,18 +116,11 @@ void CalibrationFilter::push(const models::ImuSample& s) {
   if (!(s.t > t_last_))
     throw std::invalid_argument("calibration filter: time does not increase (" + std::to_string(s.t) + " after " +
                                 std::to_string(t_last_) + ")");
+  gimbal_before_ = nav_.last_encoder().at_end;  // of the previous sample (zero before the first)
   nav_.push(s);
   const double dt = s.t - t_last_;
   t_last_ = s.t;
   ++stats_.samples;
-  {
-    const rotation::GimbalState& g = nav_.last_encoder().at_end;
-    accel_jump_ = have_accel_prev_ ? std::max(std::abs(g.accel_x - accel_x_prev_), std::abs(g.accel_z - accel_z_prev_))
-                                   : 0.0;
-    accel_x_prev_ = g.accel_x;
-    accel_z_prev_ = g.accel_z;
-    have_accel_prev_ = true;
-  }
 
   // integrate the rotating blocks of F over the sample (trapezoidal attitude)
   const Eigen::Matrix3d C_now = nav_.state().q_s_n.toRotationMatrix();
@@ -173,7 +166,10 @@ void CalibrationFilter::propagate() {
 }
 
 bool CalibrationFilter::compensation_unreliable() const {
-  return cfg_.zupt_skip_accel_jump_rad_s2 > 0.0 && accel_jump_ > cfg_.zupt_skip_accel_jump_rad_s2;
+  if (!(cfg_.zupt_skip_accel_jump_rad_s2 > 0.0)) return false;
+  const rotation::GimbalState& now = nav_.last_encoder().at_end;
+  return std::max(std::abs(now.accel_x - gimbal_before_.accel_x), std::abs(now.accel_z - gimbal_before_.accel_z)) >
+         cfg_.zupt_skip_accel_jump_rad_s2;
 }
 
 bool CalibrationFilter::zupt() {

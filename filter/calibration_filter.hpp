@@ -176,9 +176,7 @@ class CalibrationFilter {
   // zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
   // kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
   // the same terms.
-  double accel_jump_ = 0.0;  // rad/s², of the last sample, the larger of the two gimbals
-  double accel_x_prev_ = 0.0, accel_z_prev_ = 0.0;
-  bool have_accel_prev_ = false;
+  rotation::GimbalState gimbal_before_;  // the encoder estimates of the previous sample
 };
 
 }  // namespace rins::filter

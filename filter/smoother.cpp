@@ -287,37 +287,27 @@ SmoothedStart BatchSmoother::solve(const LinearRun& run) {
     // covariance of the calibration states at t_0 and at t_K: columns of J⁻¹ at the bias states
     // of y_0 and y_K and at c, six right-hand sides at a time
     const Eigen::Index b0 = L::kNav, bK = static_cast<Eigen::Index>(K) * kY + L::kNav;
-    // the rows of the bias states at `bias_rows` and of c, of the six columns of J⁻¹ from `first`
+    // the six columns of J⁻¹ from `first`, at the rows of the bias states of y_0, of y_K and of c
     // (only those rows are kept: at 24 h a full column block is 0.6 GB)
-    const auto block = [&](Eigen::Index first, Eigen::Index bias_rows) {
+    using Rows = Eigen::Matrix<double, 18, 6>;
+    const auto columns = [&](Eigen::Index first) {
       Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6);
       for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
       E = s.solve(E);
+      Rows out;
+      out << E.middleRows(b0, 6), E.middleRows(bK, 6), E.bottomRows(kC);
+      return out;
+    };
+    const auto at_epoch = [](const Rows& X, int epoch) {  // the bias rows of epoch 0 or K, and c
       Eigen::Matrix<double, L::kCal, 6> out;
-      out.topRows<6>() = E.middleRows(bias_rows, 6);
-      out.bottomRows<kC>() = E.bottomRows(kC);
+      out << X.middleRows<6>(6 * epoch), X.bottomRows<kC>();
       return out;
     };
-    const auto bias_c = [&](Eigen::Index first) {  // rows at y_0 and y_K biases and c of the c columns
-      Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6);
-      for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
-      E = s.solve(E);
-      Eigen::Matrix<double, 6 + L::kCal, 6> out;
-      out.topRows<6>() = E.middleRows(b0, 6);
-      out.middleRows<6>(6) = E.middleRows(bK, 6);
-      out.bottomRows<kC>() = E.bottomRows(kC);
-      return out;
-    };
-    const Eigen::Matrix<double, 6 + L::kCal, 6> Xc = bias_c(c0);
-    Eigen::Matrix<double, L::kCal, 6> Xc0, XcK;
-    Xc0 << Xc.topRows<6>(), Xc.bottomRows<kC>();
-    XcK << Xc.middleRows<6>(6), Xc.bottomRows<kC>();
+    const Rows X0 = columns(b0), XK = columns(bK), Xc = columns(c0);
     CalMatrix P0c, PKc;
-    P0c << block(b0, b0), Xc0;
-    PKc << block(bK, bK), XcK;
+    P0c << at_epoch(X0, 0), at_epoch(Xc, 0);
+    PKc << at_epoch(XK, 1), at_epoch(Xc, 1);
     stats_.solve_s = seconds_since(t0);
-    stats_.supernodal = s.cholmod().supernodal == CHOLMOD_SUPERNODAL;
-    stats_.peak_matrix_bytes = static_cast<double>(J.nonZeros()) * 12.0 + s.cholmod().memory_usage;
     SmoothedStart out;
     out.x0.head<kY>() = Dy.cwiseProduct(xt.head<kY>());
     out.x0.tail<kC>() = Dc.cwiseProduct(xt.tail<kC>());

@@ -91,8 +91,6 @@ class BatchSmoother {
     double nnz_factor = 0.0;                   ///< non-zeros of L (fill-in)
     double assemble_s = 0.0, analyse_s = 0.0, factorize_s = 0.0, solve_s = 0.0;
     bool analysed_now = false;
-    bool supernodal = true;                    ///< the method CHOLMOD used
-    double peak_matrix_bytes = 0.0;            ///< J (values + indices) + L as CHOLMOD reports it
   };
   const Stats& stats() const { return stats_; }
 

@@ -116,6 +116,13 @@ std::string calibration_yaml(const models::ImuParameters& calibration, const std
   return out.str();
 }
 
+void write_calibration_yaml(const std::filesystem::path& path, const models::ImuParameters& calibration,
+                            const std::string& comment) {
+  std::ofstream file(path);
+  file << calibration_yaml(calibration, comment);
+  if (!file) throw std::runtime_error("cannot write " + path.string());
+}
+
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& in, const ProgressFn& progress) {
   if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
     throw InputError("the states rate must be a number >= 0 (0: every sample)");
@@ -181,13 +188,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
                                         out.have_truth ? std::optional(*truth_now()) : std::nullopt);
 
   out.calibration_path = in.out_dir / "calibration.yaml";
-  {
-    std::ofstream file(out.calibration_path);
-    file << calibration_yaml(out.estimate.calibration,
-                             "rins calibrate: the final online calibration at t = " + format_double(out.t1) +
-                                 " s, as the prior: section of a scenario (paste it there)");
-    if (!file) throw std::runtime_error("cannot write " + out.calibration_path.string());
-  }
+  write_calibration_yaml(out.calibration_path, out.estimate.calibration,
+                         "rins calibrate: the final online calibration at t = " + format_double(out.t1) +
+                             " s, as the prior: section of a scenario (paste it there)");
   out.resolved_path = write_resolved_beside(scenario, in.out_dir);
 
   const double n_mid = 0.5 * (f_end + n_end);
@@ -199,11 +202,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   if (in.smooth) {
     out.smooth = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
     out.smoothed_path = in.out_dir / "smoothed_calibration.yaml";
-    std::ofstream file(out.smoothed_path);
-    file << calibration_yaml(out.smooth->result.calibration_end,
-                             "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
-                                 " s), as the prior: section of a scenario");
-    if (!file) throw std::runtime_error("cannot write " + out.smoothed_path.string());
+    write_calibration_yaml(out.smoothed_path, out.smooth->result.calibration_end,
+                           "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
+                               " s), as the prior: section of a scenario");
   }
   if (in.fit) out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
   return out;

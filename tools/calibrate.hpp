@@ -49,6 +49,9 @@ std::vector<std::string> states_columns(bool with_truth);
 
 /// The calibration as a `prior:` section of the scenario schema (its units), to paste into a scenario.
 std::string calibration_yaml(const models::ImuParameters& calibration, const std::string& comment);
+/// Writes calibration_yaml to `path`; throws std::runtime_error if it cannot.
+void write_calibration_yaml(const std::filesystem::path& path, const models::ImuParameters& calibration,
+                            const std::string& comment);
 
 /// Runs the filter over the source, then navigates the source again with the prior and with the
 /// final calibration. Writes `out_dir`/states.csv, calibration.yaml, nav_prior.csv,

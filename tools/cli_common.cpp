@@ -113,6 +113,26 @@ std::filesystem::path resolve_config(const std::string& given, const std::filesy
                    " not found (looked in the current directory and in " + RINS_SOURCE_DIR + "); give --config FILE");
 }
 
+std::string fmt(double v, const char* printf_format) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, printf_format, v + 0.0);
+  return buf;
+}
+
+std::string fixed(double v, int decimals) {
+  if (std::isnan(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v + 0.0);
+  return buf;
+}
+
+std::string pad(std::string_view s, std::size_t width, bool left) {
+  std::size_t cols = 0;
+  for (const char c : s) cols += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  const std::string fill(width > cols ? width - cols : 0, ' ');
+  return left ? std::string(s) + fill : fill + std::string(s);
+}
+
 Progress::Progress(std::string label) : label_(std::move(label)), enabled_(::isatty(STDERR_FILENO) == 1) {}
 
 Progress::~Progress() {

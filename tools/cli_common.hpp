@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -78,6 +79,14 @@ Command add_scenario_command(CLI::App& app, const std::string& name, const std::
 /// scenario in `beside` if there is one; else config/zhang2015.yaml relative to the current
 /// directory, or else to the source tree (RINS_SOURCE_DIR). Throws InputError.
 std::filesystem::path resolve_config(const std::string& given, const std::filesystem::path& beside = {});
+
+/// Text of the result tables. One number through a printf format (−0 printed as 0).
+std::string fmt(double v, const char* printf_format = "%.4g");
+/// `v` with `decimals` decimals; "-" for NaN.
+std::string fixed(double v, int decimals);
+/// `s` padded to `width` columns, right-aligned (or left-aligned), counting UTF-8 characters
+/// (±, σ, µ, √ take one column).
+std::string pad(std::string_view s, std::size_t width, bool left = false);
 
 /// Progress of long work on stderr, only when stderr is a terminal; at most a few updates a second.
 class Progress {

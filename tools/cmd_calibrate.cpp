@@ -15,19 +15,6 @@
 namespace rins::tools::cli {
 namespace {
 
-/// `s` right-aligned in `width` columns (UTF-8 aware: ±, σ take one column).
-std::string right(std::string_view s, int width) {
-  int cols = 0;
-  for (const char c : s) cols += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
-  return std::string(static_cast<std::size_t>(std::max(0, width - cols)), ' ') + std::string(s);
-}
-
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v + 0.0);
-  return buf;
-}
-
 /// Decimals shown for a report unit.
 int decimals(const std::string& unit) {
   if (unit == "deg/h") return 5;
@@ -45,16 +32,16 @@ void print_nav_line(std::ostream& os, const char* which, const NavigateSummary& 
 
 void print_calibration_table(std::ostream& os, const std::vector<filter::CalibrationRow>& table, bool have_truth) {
   constexpr int kName = 14, kNum = 12;
-  os << std::string("parameter") + std::string(kName - 9, ' ') << (have_truth ? right("truth", kNum) : "")
-     << right("estimate", kNum) << right("±3σ", kNum) << (have_truth ? right("error/σ", 10) : "") << "  unit\n";
+  os << std::string("parameter") + std::string(kName - 9, ' ') << (have_truth ? pad("truth", kNum) : "")
+     << pad("estimate", kNum) << pad("±3σ", kNum) << (have_truth ? pad("error/σ", 10) : "") << "  unit\n";
   for (const filter::CalibrationRow& r : table) {
     const int d = decimals(r.unit);
     std::string name = r.name;
     name.resize(std::max<std::size_t>(name.size(), kName), ' ');
     os << name;
-    if (have_truth) os << right(r.truth ? fixed(*r.truth, d) : "-", kNum);
-    os << right(fixed(r.estimate, d), kNum) << right(fixed(3.0 * r.sigma, d), kNum);
-    if (have_truth) os << right(r.sigma > 0.0 && r.error() ? fixed(*r.error() / r.sigma, 2) : "-", 10);
+    if (have_truth) os << pad(r.truth ? fixed(*r.truth, d) : "-", kNum);
+    os << pad(fixed(r.estimate, d), kNum) << pad(fixed(3.0 * r.sigma, d), kNum);
+    if (have_truth) os << pad(r.sigma > 0.0 && r.error() ? fixed(*r.error() / r.sigma, 2) : "-", 10);
     os << "  " << r.unit << '\n';
   }
 }
@@ -71,15 +58,15 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
   };
   const std::vector<filter::CalibrationRow>* smoothed = s.smooth ? &s.smooth->table : nullptr;
   const std::vector<filter::CalibrationRow>* fitted = s.fit ? &s.fit->table : nullptr;
-  os << std::string("parameter") + std::string(kName - 9, ' ') << (s.have_truth ? right("truth", kNum) : "")
-     << right("online", kNum) << right("±3σ", kSig) << right("smoothed", kNum) << right("±3σ", kSig)
-     << right("paper fit", kNum) << right("±3σ", kSig) << "  unit\n";
+  os << std::string("parameter") + std::string(kName - 9, ' ') << (s.have_truth ? pad("truth", kNum) : "")
+     << pad("online", kNum) << pad("±3σ", kSig) << pad("smoothed", kNum) << pad("±3σ", kSig)
+     << pad("paper fit", kNum) << pad("±3σ", kSig) << "  unit\n";
   for (const filter::CalibrationRow& r : s.table) {
     const int d = decimals(r.unit);
     std::string name = r.name;
     name.resize(std::max<std::size_t>(name.size(), kName), ' ');
     os << name;
-    if (s.have_truth) os << right(r.truth ? fixed(*r.truth, d) : "-", kNum);
+    if (s.have_truth) os << pad(r.truth ? fixed(*r.truth, d) : "-", kNum);
     const filter::CalibrationRow* fit_row = find(fitted, r.name);
     if (fit_row != nullptr) {  // the fit's values where it determined them
       const bool dbeta = r.name.rfind("dbeta", 0) == 0;
@@ -90,10 +77,10 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
     }
     for (const filter::CalibrationRow* m : {&r, find(smoothed, r.name), fit_row}) {
       if (m == nullptr) {
-        os << right("-", kNum) << right("", kSig);
+        os << pad("-", kNum) << pad("", kSig);
         continue;
       }
-      os << right(fixed(m->estimate, d), kNum) << right(fixed(3.0 * m->sigma, d), kSig);
+      os << pad(fixed(m->estimate, d), kNum) << pad(fixed(3.0 * m->sigma, d), kSig);
     }
     os << "  " << r.unit << '\n';
   }

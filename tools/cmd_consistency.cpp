@@ -24,18 +24,6 @@ constexpr int kExitInconsistent = 3;
 constexpr const char* kNis = "nis";
 constexpr const char* kWhiteness = "whiteness";
 
-std::string num(double v, int decimals) {
-  if (std::isnan(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v + 0.0);
-  return buf;
-}
-
-std::string pad(std::string s, std::size_t width, bool left = false) {
-  if (s.size() >= width) return s;
-  return left ? s + std::string(width - s.size(), ' ') : std::string(width - s.size(), ' ') + s;
-}
-
 /// Every name --gate-blocks accepts, "all" expanded.
 std::vector<std::string> gate_names() {
   std::vector<std::string> v;
@@ -149,7 +137,7 @@ Command add_consistency(CLI::App& app) {
         const std::vector<std::string> gated = parse_gate(opt->gate);
         const config::Scenario scenario = opt->scenario.load();
         if (!(opt->mc.skip_s >= 0.0) || opt->mc.skip_s >= scenario.sim.duration_s)
-          throw InputError("--skip-s must be >= 0 and shorter than the run (" + num(scenario.sim.duration_s, 1) +
+          throw InputError("--skip-s must be >= 0 and shorter than the run (" + fixed(scenario.sim.duration_s, 1) +
                            " s)");
         filter::SimulationSetup setup{scenario.sim, scenario.prior, scenario.filter};
         if (opt->zupt_sigma_mm_s) setup.filter.zupt_sigma_m_s = 1e-3 * *opt->zupt_sigma_mm_s;
@@ -173,16 +161,16 @@ Command add_consistency(CLI::App& app) {
         std::vector<std::string> failed;
         auto gate = [&](const std::string& name, double fraction) {
           const bool g = std::find(gated.begin(), gated.end(), name) != gated.end();
-          if (g && !(fraction >= opt->min_fraction)) failed.push_back(name + " (" + num(fraction, 3) + ")");
+          if (g && !(fraction >= opt->min_fraction)) failed.push_back(name + " (" + fixed(fraction, 3) + ")");
           return !g ? "-" : fraction >= opt->min_fraction ? "ok" : "FAIL";
         };
         const bool prior = opt->nees_at == "prior";
         const filter::NeesSeries& ns = r.at(prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior);
         const filter::NeesSeries& other = r.at(prior ? filter::NeesAt::Posterior : filter::NeesAt::Prior);
         std::ostream& os = std::cout;
-        os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << num(scenario.sim.duration_s, 0)
+        os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << fixed(scenario.sim.duration_s, 0)
            << " s (seeds " << mc.first_seed << ".." << mc.first_seed + static_cast<std::uint64_t>(r.runs) - 1
-           << "), filter noise x" << opt->noise_scale << ", ZUPT sigma " << num(1e3 * setup.filter.zupt_sigma_m_s, 4)
+           << "), filter noise x" << opt->noise_scale << ", ZUPT sigma " << fixed(1e3 * setup.filter.zupt_sigma_m_s, 4)
            << " mm/s; epochs every " << mc.epoch_s << " s from " << mc.skip_s << " s, 95 % bounds of the average; NEES "
            << (prior ? "before" : "after") << " the epoch's ZUPT\n";
         os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
@@ -191,21 +179,21 @@ Command add_consistency(CLI::App& app) {
         for (int c = 0; c < filter::kNeesChecks; ++c) {
           const std::size_t ci = static_cast<std::size_t>(c);
           const std::string name(filter::nees_check_name(c));
-          os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(num(ns.mean[ci], 3), 10)
-             << pad(num(r.nees_bounds[ci].lower, 3), 10) << pad(num(r.nees_bounds[ci].upper, 3), 10)
-             << pad(num(ns.inside[ci], 3), 8) << pad(num(ns.below[ci], 3), 8) << pad(num(ns.above[ci], 3), 8)
-             << pad(gate(name, ns.inside[ci]), 6) << pad(num(other.mean[ci], 3), 13) << '\n';
+          os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
+             << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
+             << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
+             << pad(gate(name, ns.inside[ci]), 6) << pad(fixed(other.mean[ci], 3), 13) << '\n';
         }
-        os << pad(kNis, 13, true) << pad("3", 4) << pad(num(r.nis_mean, 3), 10) << pad(num(r.nis_bounds.lower, 3), 10)
-           << pad(num(r.nis_bounds.upper, 3), 10) << pad(num(r.nis_inside, 3), 8) << pad(num(r.nis_below, 3), 8)
-           << pad(num(r.nis_above, 3), 8) << pad(gate(kNis, r.nis_inside), 6) << '\n';
+        os << pad(kNis, 13, true) << pad("3", 4) << pad(fixed(r.nis_mean, 3), 10) << pad(fixed(r.nis_bounds.lower, 3), 10)
+           << pad(fixed(r.nis_bounds.upper, 3), 10) << pad(fixed(r.nis_inside, 3), 8) << pad(fixed(r.nis_below, 3), 8)
+           << pad(fixed(r.nis_above, 3), 8) << pad(gate(kNis, r.nis_inside), 6) << '\n';
         os << pad(kWhiteness, 13, true) << "  autocorrelation of the normalized ZUPT innovations, lags 1.." << r.lags
-           << ": " << num(r.whiteness_inside, 3) << " inside +-" << num(r.whiteness_bound, 4)
-           << " (1.96/sqrt K), mean rho(1) " << num(r.mean_rho1, 3) << "  " << gate(kWhiteness, r.whiteness_inside)
+           << ": " << fixed(r.whiteness_inside, 3) << " inside +-" << fixed(r.whiteness_bound, 4)
+           << " (1.96/sqrt K), mean rho(1) " << fixed(r.mean_rho1, 3) << "  " << gate(kWhiteness, r.whiteness_inside)
            << '\n';
         if (r.nis_excluded > 0)
           os << "NIS: " << r.nis_excluded << " grid epochs left out (ZUPT rejected by the gate in some run)\n";
-        os << "wall time " << num(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
+        os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
            << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
         {
           std::ofstream s(dir / "summary.csv");

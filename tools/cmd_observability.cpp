@@ -37,17 +37,6 @@ std::pair<const char*, double> unit_of(int i) {
   return {"mm", 1e3};
 }
 
-std::string num(double v, const char* fmt) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v + 0.0);
-  return buf;
-}
-
-std::string pad(std::string s, std::size_t width, bool left = false) {
-  if (s.size() >= width) return s;
-  return left ? s + std::string(width - s.size(), ' ') : std::string(width - s.size(), ' ') + s;
-}
-
 }  // namespace
 
 Command add_observability(CLI::App& app) {
@@ -87,7 +76,7 @@ Command add_observability(CLI::App& app) {
             std::ofstream csv(csv_path);
             csv << "scheme,state,unit,sigma0,sigma_T,ratio,eta,class\n";
             std::ostream& os = std::cout;
-            os << "observability by covariance analysis over " << num(results.front().duration_s, "%.0f")
+            os << "observability by covariance analysis over " << fmt(results.front().duration_s, "%.0f")
                << " s: sigma_T (report unit), sigma_T/sigma0, class (observable < " << filter::kObservableRatio
                << " <= weak <= " << filter::kUnobservableRatio << " < unobservable)\n";
             constexpr std::size_t kCol = 30;
@@ -98,10 +87,10 @@ Command add_observability(CLI::App& app) {
               const auto [unit, k] = unit_of(i);
               const std::size_t si = static_cast<std::size_t>(i);
               os << pad(std::string(results.front().states[si].name), 13, true) << pad(unit, 7, true)
-                 << pad(num(k * results.front().states[si].sigma0, "%.4g"), 9);
+                 << pad(fmt(k * results.front().states[si].sigma0, "%.4g"), 9);
               for (std::size_t j = 0; j < results.size(); ++j) {
                 const filter::StateObservability& st = results[j].states[si];
-                os << "  " << pad(num(k * st.sigma_T, "%.3g"), 9) << pad(num(st.ratio(), "%.3f"), 7) << "  "
+                os << "  " << pad(fmt(k * st.sigma_T, "%.3g"), 9) << pad(fmt(st.ratio(), "%.3f"), 7) << "  "
                    << pad(filter::to_string(st.klass()), kCol - 20, true);
                 csv << names[j] << ',' << st.name << ',' << unit << ',' << k * st.sigma0 << ',' << k * st.sigma_T << ','
                     << st.ratio() << ',' << st.eta() << ',' << filter::to_string(st.klass()) << '\n';
@@ -111,7 +100,7 @@ Command add_observability(CLI::App& app) {
             for (int which = 0; which < 2; ++which) {
               os << pad(which == 0 ? "corr(dbeta_ax, accel_bias_x)" : "corr(dbeta_ay, accel_bias_y)", 29, true);
               for (const auto& r : results)
-                os << "  " << pad(num(which == 0 ? r.corr_dbeta_ax_accel_x : r.corr_dbeta_ay_accel_y, "%+.3f"), 9)
+                os << "  " << pad(fmt(which == 0 ? r.corr_dbeta_ax_accel_x : r.corr_dbeta_ay_accel_y, "%+.3f"), 9)
                    << std::string(kCol - 11, ' ');
               os << '\n';
             }

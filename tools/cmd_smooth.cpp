@@ -3,7 +3,6 @@
 // batch solver's figures per iteration.
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -52,13 +51,9 @@ void print(std::ostream& os, const SmoothRun& run, const SmoothOptions& o, const
 
 void write_outputs(const SmoothRun& run, const config::Scenario& scenario, const std::filesystem::path& dir) {
   prepare_output_dir(dir);
-  {
-    std::ofstream file(dir / "calibration.yaml");
-    file << calibration_yaml(run.result.calibration_end,
-                             "rins smooth: the smoothed calibration (biases at t = " + format_double(run.t1) +
-                                 " s), as the prior: section of a scenario (paste it there)");
-    if (!file) throw std::runtime_error("cannot write " + (dir / "calibration.yaml").string());
-  }
+  write_calibration_yaml(dir / "calibration.yaml", run.result.calibration_end,
+                         "rins smooth: the smoothed calibration (biases at t = " + format_double(run.t1) +
+                             " s), as the prior: section of a scenario (paste it there)");
   CsvWriter csv((dir / "smoother.csv").string(),
                 {"iteration", "correction", "unknowns", "nnz_J", "nnz_L", "assemble_s", "analyse_s", "factorize_s",
                  "solve_s"});

@@ -40,18 +40,6 @@ Unit unit(TuneParam p) {
   return {"?", "?", 1.0};
 }
 
-std::string num(double v, const char* fmt = "%.4g") {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, fmt, v + 0.0);
-  return buf;
-}
-
-std::string pad(const std::string& s, std::size_t width) {
-  std::size_t cols = 0;  // UTF-8: µ, √, σ take one column
-  for (const char c : s) cols += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
-  return std::string(width > cols ? width - cols : 0, ' ') + s;
-}
-
 std::vector<TuneParam> parse_params(const std::string& list) {
   std::vector<TuneParam> out;
   std::stringstream ss(list);
@@ -186,7 +174,7 @@ Command add_tune(CLI::App& app) {
 
             note("tuning " + std::to_string(o.params.size()) + " parameters over " +
                  std::to_string(run.samples.size()) + " samples (" +
-                 num(run.samples.back().t - run.first.t, "%.1f") + " s), ZUPT gate off");
+                 fmt(run.samples.back().t - run.first.t, "%.1f") + " s), ZUPT gate off");
 
             // the trace, one row per filter run, in the units of the keys
             std::ofstream trace(out / "tune_trace.csv");
@@ -213,7 +201,7 @@ Command add_tune(CLI::App& app) {
             const double wall = clock.seconds();
 
             std::cout << "tune: " << run.samples.size() << " samples, " << (simulated ? "simulated" : source.log_path)
-                      << ", start ×" << num(opt->start_scale) << ", " << opt->algorithm << '\n';
+                      << ", start ×" << fmt(opt->start_scale) << ", " << opt->algorithm << '\n';
             std::cout << "parameter     " << pad("start", 11) << pad("tuned", 11) << pad("σ(ln)", 8)
                       << (simulated ? pad("truth", 11) + pad("tuned/truth", 13) : "") << "  unit\n";
             for (std::size_t i = 0; i < r.params.size(); ++i) {
@@ -221,19 +209,19 @@ Command add_tune(CLI::App& app) {
               const Unit u = unit(p);
               std::string name = filter::name(p);
               name.resize(std::max<std::size_t>(name.size(), 14), ' ');
-              std::cout << name << pad(num(r.start[i] / u.si), 11) << pad(num(r.values[i] / u.si), 11)
-                        << pad(std::isnan(r.sigma_ln[i]) ? "-" : num(r.sigma_ln[i], "%.3f"), 8);
+              std::cout << name << pad(fmt(r.start[i] / u.si), 11) << pad(fmt(r.values[i] / u.si), 11)
+                        << pad(std::isnan(r.sigma_ln[i]) ? "-" : fmt(r.sigma_ln[i], "%.3f"), 8);
               if (simulated) {
                 const double t = filter::truth_equivalent(scenario.sim.noise, p, jitter);
-                std::cout << pad(t > 0.0 ? num(t / u.si) : "none", 11) << pad(t > 0.0 ? num(r.values[i] / t, "%.3f") : "-", 13);
+                std::cout << pad(t > 0.0 ? fmt(t / u.si) : "none", 11) << pad(t > 0.0 ? fmt(r.values[i] / t, "%.3f") : "-", 13);
               }
               std::cout << "  " << u.label << (r.at_bound[i] ? "  (at a bound)" : "") << '\n';
             }
-            std::cout << "log-likelihood: start " << num(r.start_log_likelihood, "%.3f") << ", tuned "
-                      << num(r.log_likelihood, "%.3f") << (o.priors.empty() ? "" : ", with the prior " + num(r.objective, "%.3f"))
+            std::cout << "log-likelihood: start " << fmt(r.start_log_likelihood, "%.3f") << ", tuned "
+                      << fmt(r.log_likelihood, "%.3f") << (o.priors.empty() ? "" : ", with the prior " + fmt(r.objective, "%.3f"))
                       << '\n'
                       << "evaluations: " << r.evaluations << " + " << r.hessian_evaluations << " (Hessian); "
-                      << r.stop_reason << "; " << num(wall, "%.1f") << " s wall time\n";
+                      << r.stop_reason << "; " << fmt(wall, "%.1f") << " s wall time\n";
             for (std::size_t i = 0; i < r.params.size(); ++i)
               if (!r.at_bound[i] && (std::isnan(r.sigma_ln[i]) || r.sigma_ln[i] > 1.0) && o.hessian)
                 std::cout << "note: " << filter::name(r.params[i])
