@@ -6,6 +6,7 @@
 // units. A new section is one `v.section("name", ...)` call in `scenario_schema`.
 
 #include "config/scenario.hpp"
+#include "models/units.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -29,12 +30,6 @@ namespace rins::config {
 namespace {
 
 // ---- units: SI value = file value * unit --------------------------------------------------
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = models::earth::g0 * 1e-6;
-constexpr double kPpm = 1e-6;
-constexpr double kMm = 1e-3;
 
 // ---- value constraints ----------------------------------------------------------------------
 struct Check {
@@ -62,35 +57,35 @@ struct Field {
 };
 
 constexpr Field<models::InstallationAngles> kInstallation[] = {
-    {"beta_ax", &models::InstallationAngles::beta_ax, kArcsec, kAny},
-    {"beta_ay", &models::InstallationAngles::beta_ay, kArcsec, kAny},
-    {"alpha_ax", &models::InstallationAngles::alpha_ax, kArcsec, kAny},
-    {"alpha_ay", &models::InstallationAngles::alpha_ay, kArcsec, kAny},
-    {"delta_azx", &models::InstallationAngles::delta_azx, kArcsec, kAny},
-    {"delta_azy", &models::InstallationAngles::delta_azy, kArcsec, kAny},
+    {"beta_ax", &models::InstallationAngles::beta_ax, units::kArcsecToRad, kAny},
+    {"beta_ay", &models::InstallationAngles::beta_ay, units::kArcsecToRad, kAny},
+    {"alpha_ax", &models::InstallationAngles::alpha_ax, units::kArcsecToRad, kAny},
+    {"alpha_ay", &models::InstallationAngles::alpha_ay, units::kArcsecToRad, kAny},
+    {"delta_azx", &models::InstallationAngles::delta_azx, units::kArcsecToRad, kAny},
+    {"delta_azy", &models::InstallationAngles::delta_azy, units::kArcsecToRad, kAny},
 };
 
 constexpr Field<models::ImuNoise> kNoise[] = {
-    {"gyro_arw_deg_per_sqrt_h", &models::ImuNoise::gyro_arw, kDeg / 60.0, kSigma},
-    {"gyro_bias_instability_deg_per_h", &models::ImuNoise::gyro_bias_instability, kDegPerHour, kSigma},
+    {"gyro_arw_deg_per_sqrt_h", &models::ImuNoise::gyro_arw, units::kDegToRad / 60.0, kSigma},
+    {"gyro_bias_instability_deg_per_h", &models::ImuNoise::gyro_bias_instability, units::kDegPerHourToRadPerS, kSigma},
     {"gyro_bias_corr_time_s", &models::ImuNoise::gyro_bias_corr_time_s, 1.0, kPositive},
-    {"gyro_rate_random_walk_deg_per_h_per_sqrt_h", &models::ImuNoise::gyro_rate_random_walk, kDegPerHour / 60.0,
+    {"gyro_rate_random_walk_deg_per_h_per_sqrt_h", &models::ImuNoise::gyro_rate_random_walk, units::kDegPerHourToRadPerS / 60.0,
      kSigma},
-    {"accel_vrw_ug_per_sqrt_hz", &models::ImuNoise::accel_vrw, kMicroG, kSigma},
-    {"accel_bias_instability_ug", &models::ImuNoise::accel_bias_instability, kMicroG, kSigma},
+    {"accel_vrw_ug_per_sqrt_hz", &models::ImuNoise::accel_vrw, units::kMicroGToMPerS2, kSigma},
+    {"accel_bias_instability_ug", &models::ImuNoise::accel_bias_instability, units::kMicroGToMPerS2, kSigma},
     {"accel_bias_corr_time_s", &models::ImuNoise::accel_bias_corr_time_s, 1.0, kPositive},
-    {"accel_random_walk_ug_per_sqrt_s", &models::ImuNoise::accel_random_walk, kMicroG, kSigma},
-    {"encoder_resolution_arcsec", &models::ImuNoise::encoder_resolution_rad, kArcsec, kSigma},
+    {"accel_random_walk_ug_per_sqrt_s", &models::ImuNoise::accel_random_walk, units::kMicroGToMPerS2, kSigma},
+    {"encoder_resolution_arcsec", &models::ImuNoise::encoder_resolution_rad, units::kArcsecToRad, kSigma},
 };
 
 constexpr Field<filter::ProcessNoise> kFilterNoise[] = {
-    {"gyro_arw_deg_per_sqrt_h", &filter::ProcessNoise::gyro_arw, kDeg / 60.0, kSigma},
-    {"accel_vrw_ug_per_sqrt_hz", &filter::ProcessNoise::accel_vrw, kMicroG, kSigma},
-    {"gyro_bias_rw_deg_per_h_per_sqrt_h", &filter::ProcessNoise::gyro_bias_rw, kDegPerHour / 60.0, kSigma},
-    {"accel_bias_rw_ug_per_sqrt_s", &filter::ProcessNoise::accel_bias_rw, kMicroG, kSigma},
-    {"dbeta_rw_arcsec_per_sqrt_h", &filter::ProcessNoise::dbeta_rw, kArcsec / 60.0, kSigma},
-    {"lever_arm_rw_mm_per_sqrt_h", &filter::ProcessNoise::lever_arm_rw, kMm / 60.0, kSigma},
-    {"position_rw_mm_per_sqrt_s", &filter::ProcessNoise::position_rw, kMm, kSigma},
+    {"gyro_arw_deg_per_sqrt_h", &filter::ProcessNoise::gyro_arw, units::kDegToRad / 60.0, kSigma},
+    {"accel_vrw_ug_per_sqrt_hz", &filter::ProcessNoise::accel_vrw, units::kMicroGToMPerS2, kSigma},
+    {"gyro_bias_rw_deg_per_h_per_sqrt_h", &filter::ProcessNoise::gyro_bias_rw, units::kDegPerHourToRadPerS / 60.0, kSigma},
+    {"accel_bias_rw_ug_per_sqrt_s", &filter::ProcessNoise::accel_bias_rw, units::kMicroGToMPerS2, kSigma},
+    {"dbeta_rw_arcsec_per_sqrt_h", &filter::ProcessNoise::dbeta_rw, units::kArcsecToRad / 60.0, kSigma},
+    {"lever_arm_rw_mm_per_sqrt_h", &filter::ProcessNoise::lever_arm_rw, units::kMmToM / 60.0, kSigma},
+    {"position_rw_mm_per_sqrt_s", &filter::ProcessNoise::position_rw, units::kMmToM, kSigma},
 };
 
 template <class E>
@@ -111,23 +106,23 @@ void fields(V& v, S& obj, const Field<S> (&table)[N]) {
 template <class V>
 void segment_fields(V& v, rotation::Segment& sg) {
   v.choice("axis", sg.axis, kAxes, Need::Required);
-  v.num("angle_deg", sg.angle_rad, kDeg, kNonZero, Need::Required);
-  v.num("rate_deg_s", sg.rate_rad_s, kDeg, kPositive, Need::Required);
-  v.num("accel_deg_s2", sg.accel_rad_s2, kDeg, kPositive, Need::Required);
+  v.num("angle_deg", sg.angle_rad, units::kDegToRad, kNonZero, Need::Required);
+  v.num("rate_deg_s", sg.rate_rad_s, units::kDegToRad, kPositive, Need::Required);
+  v.num("accel_deg_s2", sg.accel_rad_s2, units::kDegToRad, kPositive, Need::Required);
   v.num("dwell_s", sg.dwell_s, 1.0, kNonNeg);
 }
 
 template <class V>
 void imu_parameters(V& v, models::ImuParameters& p) {
   v.section("gyro", [&](V& g) {
-    g.vec("bias_deg_per_h", p.gyro_bias, kDegPerHour);
-    g.mat("scale_misalignment_ppm", p.gyro_scale_misalignment, kPpm);
+    g.vec("bias_deg_per_h", p.gyro_bias, units::kDegPerHourToRadPerS);
+    g.mat("scale_misalignment_ppm", p.gyro_scale_misalignment, units::kPpmToRatio);
   });
   v.section("accel", [&](V& a) {
-    a.vec("bias_ug", p.accel_bias, kMicroG);
+    a.vec("bias_ug", p.accel_bias, units::kMicroGToMPerS2);
     a.flow_section("installation_arcsec", [&](V& i) { fields(i, p.install, kInstallation); });
     a.section("lever_arm_mm", [&](V& l) {
-      for (int k = 0; k < 3; ++k) l.vec(kXyz[k], p.lever_arm[k], kMm);
+      for (int k = 0; k < 3; ++k) l.vec(kXyz[k], p.lever_arm[k], units::kMmToM);
     });
   });
 }
@@ -144,12 +139,12 @@ void scenario_schema(V& v, Scenario& s) {
     r.integer("seed", sim.seed, 0);
   });
   v.section("site", Need::Required, [&](V& r) {
-    r.num("latitude_deg", sim.site.position.lat_rad, kDeg, kLatitude, Need::Required);
-    r.num("longitude_deg", sim.site.position.lon_rad, kDeg, kLongitude, Need::Required);
+    r.num("latitude_deg", sim.site.position.lat_rad, units::kDegToRad, kLatitude, Need::Required);
+    r.num("longitude_deg", sim.site.position.lon_rad, units::kDegToRad, kLongitude, Need::Required);
     r.num("height_m", sim.site.position.height_m);
-    r.num("heading_deg", sim.site.heading_rad, kDeg);
-    r.num("pitch_deg", sim.site.pitch_rad, kDeg);
-    r.num("roll_deg", sim.site.roll_rad, kDeg);
+    r.num("heading_deg", sim.site.heading_rad, units::kDegToRad);
+    r.num("pitch_deg", sim.site.pitch_rad, units::kDegToRad);
+    r.num("roll_deg", sim.site.roll_rad, units::kDegToRad);
   });
   if constexpr (V::reading) sim.scheme.name = s.name;  // default of rotation.name
   v.section("rotation", Need::Required, [&](V& r) {
@@ -173,7 +168,7 @@ void scenario_schema(V& v, Scenario& s) {
     r.choice("vertical_channel", s.nav.vertical.mode, kVerticalModes);
     r.num("vertical_loop_period_s", s.nav.vertical.loop_period_s, 1.0, kPositive);
     r.section("initial", [&](V& i) {
-      i.vec("attitude_error_arcsec", s.nav.initial.attitude_error_rad, kArcsec);
+      i.vec("attitude_error_arcsec", s.nav.initial.attitude_error_rad, units::kArcsecToRad);
       i.vec("velocity_error_m_s", s.nav.initial.velocity_error_m_s);
       i.vec("position_error_m", s.nav.initial.position_error_m);
     });
@@ -182,22 +177,22 @@ void scenario_schema(V& v, Scenario& s) {
     filter::FilterConfig& f = s.filter;
     r.num("propagation_rate_hz", f.propagation_rate_hz, 1.0, kNonNeg);
     r.num("zupt_rate_hz", f.zupt_rate_hz, 1.0, kNonNeg);
-    r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, kMm, kPositive);
+    r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, units::kMmToM, kPositive);
     r.num("gate_chi2", f.gate_chi2, 1.0, kNonNeg);
-    r.num("zupt_skip_accel_jump_deg_s2", f.zupt_skip_accel_jump_rad_s2, kDeg, kNonNeg);
+    r.num("zupt_skip_accel_jump_deg_s2", f.zupt_skip_accel_jump_rad_s2, units::kDegToRad, kNonNeg);
     r.boolean("known_position", f.known_position);
     r.num("position_sigma_m", f.position_sigma_m, 1.0, kPositive);
     r.boolean("feedback", f.feedback);
     r.section("noise", [&](V& n) { fields(n, f.noise, kFilterNoise); });
     r.section("initial_sigma", [&](V& i) {
       filter::InitialSigma& is = f.initial;
-      i.vec("attitude_arcsec", is.attitude, kArcsec, kPositive);
+      i.vec("attitude_arcsec", is.attitude, units::kArcsecToRad, kPositive);
       i.vec("velocity_m_s", is.velocity, 1.0, kPositive);
       i.vec("position_m", is.position, 1.0, kPositive);
-      i.vec("gyro_bias_deg_per_h", is.gyro_bias, kDegPerHour, kPositive);
-      i.vec("accel_bias_ug", is.accel_bias, kMicroG, kPositive);
-      i.num("dbeta_arcsec", is.dbeta, kArcsec, kPositive);
-      i.num("lever_arm_mm", is.lever_arm, kMm, kPositive);
+      i.vec("gyro_bias_deg_per_h", is.gyro_bias, units::kDegPerHourToRadPerS, kPositive);
+      i.vec("accel_bias_ug", is.accel_bias, units::kMicroGToMPerS2, kPositive);
+      i.num("dbeta_arcsec", is.dbeta, units::kArcsecToRad, kPositive);
+      i.num("lever_arm_mm", is.lever_arm, units::kMmToM, kPositive);
     });
   });
 }

@@ -12,6 +12,7 @@
 
 #include "filter/calibration_filter.hpp"
 #include "models/simulator.hpp"
+#include "nav/initial_state.hpp"
 #include "nav/strapdown.hpp"
 
 namespace rins::config {
@@ -23,12 +24,8 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// How the navigation starts.
-struct InitialConditions {
-  Eigen::Vector3d attitude_error_rad = Eigen::Vector3d::Zero();  ///< φ, ENU (nav.initial.attitude_error_arcsec)
-  Eigen::Vector3d velocity_error_m_s = Eigen::Vector3d::Zero();  ///< ENU
-  Eigen::Vector3d position_error_m = Eigen::Vector3d::Zero();    ///< ENU
-};
+/// How the navigation starts (nav.initial).
+using InitialConditions = nav::InitialErrors;
 
 struct NavConfig {
   nav::VerticalChannel vertical;  ///< reference height defaults to the site height

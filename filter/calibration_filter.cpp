@@ -6,6 +6,7 @@
 #include <string>
 
 #include "models/earth.hpp"
+#include "models/geodesy.hpp"
 #include "rotation/kinematics.hpp"
 
 namespace rins::filter {
@@ -68,11 +69,7 @@ void apply_correction(const Vector& dx, nav::NavState& x, models::ImuParameters&
   // C_true = exp([φ]×) C_computed
   x.q_s_n = (rotation::rotvec_to_quat(seg<L::att>(dx)) * x.q_s_n).normalized();
   x.v_n -= seg<L::vel>(dx);
-  const double rm = models::earth::radius_meridian(x.position.lat_rad) + x.position.height_m;
-  const double rn = models::earth::radius_transverse(x.position.lat_rad) + x.position.height_m;
-  x.position.lon_rad -= dx[L::pos.idx] / (rn * std::cos(x.position.lat_rad));
-  x.position.lat_rad -= dx[L::pos.idx + 1] / rm;
-  x.position.height_m -= dx[L::pos.idx + 2];
+  x.position = models::offset_position(x.position, -seg<L::pos>(dx));
   c.gyro_bias += seg<L::gyro_bias>(dx);
   c.accel_bias += seg<L::accel_bias>(dx);
   c.install.beta_ax += dx[L::dbeta.idx];

@@ -18,7 +18,7 @@
 #include "filter/propagation.hpp"
 #include "filter/state_layout.hpp"
 #include "models/imu_model.hpp"
-#include "models/simulator.hpp"
+#include "models/imu_sample.hpp"
 #include "nav/navigator.hpp"
 
 namespace rins::filter {

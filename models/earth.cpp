@@ -1,4 +1,5 @@
 #include "models/earth.hpp"
+#include "models/units.hpp"
 
 #include <GeographicLib/Constants.hpp>
 #include <GeographicLib/Ellipsoid.hpp>
@@ -10,7 +11,6 @@
 namespace rins::models::earth {
 
 namespace {
-constexpr double kDeg = 180.0 / std::numbers::pi;
 }
 
 double rate() { return GeographicLib::Constants::WGS84_omega(); }
@@ -18,16 +18,16 @@ double equatorial_radius() { return GeographicLib::Constants::WGS84_a(); }
 
 Eigen::Vector3d gravity_n(double lat_rad, double height_m) {
   double gy = 0.0, gz = 0.0;
-  GeographicLib::NormalGravity::WGS84().Gravity(lat_rad * kDeg, height_m, gy, gz);
+  GeographicLib::NormalGravity::WGS84().Gravity(lat_rad * units::kRadToDeg, height_m, gy, gz);
   return Eigen::Vector3d(0.0, gy, gz);
 }
 
 double radius_meridian(double lat_rad) {
-  return GeographicLib::Ellipsoid::WGS84().MeridionalCurvatureRadius(lat_rad * kDeg);
+  return GeographicLib::Ellipsoid::WGS84().MeridionalCurvatureRadius(lat_rad * units::kRadToDeg);
 }
 
 double radius_transverse(double lat_rad) {
-  return GeographicLib::Ellipsoid::WGS84().TransverseCurvatureRadius(lat_rad * kDeg);
+  return GeographicLib::Ellipsoid::WGS84().TransverseCurvatureRadius(lat_rad * units::kRadToDeg);
 }
 
 Eigen::Vector3d w_ie_n(double lat_rad) {

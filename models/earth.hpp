@@ -19,8 +19,6 @@ namespace earth {
 double rate();
 /// WGS84 equatorial radius (m).
 double equatorial_radius();
-/// Standard gravity 9.80665 m/s^2, used only for unit conversions (µg, g).
-constexpr double g0 = 9.80665;
 
 /// Normal gravity (gravitation + centrifugal) in ENU (m/s^2) at latitude lat (rad), height h (m).
 Eigen::Vector3d gravity_n(double lat_rad, double height_m);

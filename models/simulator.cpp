@@ -13,13 +13,6 @@
 
 namespace rins::models {
 
-using rotation::rot_x;
-using rotation::rot_y;
-using rotation::rot_z;
-
-Eigen::Matrix3d C_b_to_n(const Site& site) {
-  return rot_z(-site.heading_rad) * rot_x(site.pitch_rad) * rot_y(site.roll_rad);
-}
 
 namespace {
 
@@ -228,10 +221,7 @@ bool Simulator::next(ImuSample& sample, TruthState& truth) {
   truth.q_s_n = Eigen::Quaterniond(k.C_s_n).normalized();
   truth.v_n = k.v_n;
   const Eigen::Vector3d d = displacement_n(t1);
-  const Geodetic& p0 = cfg_.site.position;
-  truth.position.lat_rad = p0.lat_rad + d.y() / (earth::radius_meridian(p0.lat_rad) + p0.height_m);
-  truth.position.lon_rad = p0.lon_rad + d.x() / ((earth::radius_transverse(p0.lat_rad) + p0.height_m) * std::cos(p0.lat_rad));
-  truth.position.height_m = p0.height_m + d.z();
+  truth.position = offset_position(cfg_.site.position, d);
   truth.gimbal = k.gimbal;
   truth.gyro_bias_s = eps;
   truth.accel_bias_s = nab;

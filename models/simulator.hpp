@@ -12,29 +12,12 @@
 #include <Eigen/Geometry>
 
 #include "models/earth.hpp"
+#include "models/geodesy.hpp"
 #include "models/imu_model.hpp"
+#include "models/imu_sample.hpp"
 #include "rotation/scheme.hpp"
 
 namespace rins::models {
-
-/// Where the base stands and how it is oriented. C_b^n = R_z(−heading) R_x(pitch) R_y(roll):
-/// body x right, y forward, z up; heading clockwise from north of the body y axis.
-struct Site {
-  Geodetic position;
-  double heading_rad = 0.0;
-  double pitch_rad = 0.0;
-  double roll_rad = 0.0;
-};
-
-Eigen::Matrix3d C_b_to_n(const Site& site);
-
-/// One IMU record (DESIGN §5): increments over (t − dt, t] in s, encoder angles at t.
-struct ImuSample {
-  double t = 0.0;
-  Eigen::Vector3d dtheta = Eigen::Vector3d::Zero();  ///< rad
-  Eigen::Vector3d dvel = Eigen::Vector3d::Zero();    ///< m/s
-  double enc_x = 0.0, enc_z = 0.0;                    ///< rad, wrapped to (−π, π]
-};
 
 /// True state at a sample's time.
 struct TruthState {

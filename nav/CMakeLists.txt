@@ -1,7 +1,4 @@
-add_library(rins_nav
-  compensation.cpp
-  strapdown.cpp
-  navigator.cpp
-  alignment.cpp)
-target_include_directories(rins_nav PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rins_nav PUBLIC rins_models rins_rotation Eigen3::Eigen)
+rins_add_library(nav CORE
+  SOURCES compensation.cpp strapdown.cpp navigator.cpp alignment.cpp initial_state.cpp
+  HEADERS compensation.hpp strapdown.hpp navigator.hpp alignment.hpp initial_state.hpp
+  PUBLIC rins_models rins_rotation Eigen3::Eigen)

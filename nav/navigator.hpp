@@ -2,7 +2,7 @@
 // The navigation pipeline for one IMU stream: encoder differentiation → sensor compensation →
 // strapdown. It takes raw samples one at a time (the log format of DESIGN.md §5).
 
-#include "models/simulator.hpp"
+#include "models/imu_sample.hpp"
 #include "nav/compensation.hpp"
 #include "nav/strapdown.hpp"
 #include "rotation/encoder.hpp"

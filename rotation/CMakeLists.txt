@@ -1,6 +1,4 @@
-add_library(rins_rotation
-  scheme.cpp
-  kinematics.cpp
-  encoder.cpp)
-target_include_directories(rins_rotation PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rins_rotation PUBLIC Eigen3::Eigen)
+rins_add_library(rotation CORE
+  SOURCES scheme.cpp kinematics.cpp encoder.cpp
+  HEADERS scheme.hpp kinematics.hpp encoder.hpp
+  PUBLIC Eigen3::Eigen)

@@ -1,12 +1,8 @@
 # tools/: log readers and writers, the work behind the commands (rins_tools_lib), the `rins` binary.
-add_library(rins_tools_lib
-  csv.cpp
-  log_io.cpp
-  pipeline.cpp
-  calibrate.cpp
-  offline.cpp)
-target_include_directories(rins_tools_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rins_tools_lib PUBLIC rins_config rins_filter rins_nav rins_models rins_rotation)
+rins_add_library(tools_lib NOINSTALL
+  SOURCES csv.cpp log_io.cpp pipeline.cpp calibrate.cpp offline.cpp
+  HEADERS csv.hpp log_io.hpp pipeline.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp
+  PUBLIC rins_config rins_offline rins_analysis rins_filter rins_simulator rins_nav rins_models rins_rotation)
 
 add_executable(rins
   rins_main.cpp
@@ -22,4 +18,6 @@ add_executable(rins
   cmd_observability.cpp
   cmd_tune.cpp)
 target_link_libraries(rins PRIVATE rins_tools_lib CLI11::CLI11)
+target_compile_options(rins PRIVATE ${RINS_WARNINGS})
 target_compile_definitions(rins PRIVATE RINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RINS_VERSION="${PROJECT_VERSION}")
+install(TARGETS rins RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

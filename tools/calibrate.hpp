@@ -10,7 +10,7 @@
 
 #include "config/scenario.hpp"
 #include "filter/calibration_filter.hpp"
-#include "filter/report.hpp"
+#include "filter/offline/report.hpp"
 #include "tools/offline.hpp"
 #include "tools/pipeline.hpp"
 

@@ -13,17 +13,15 @@
 #include <string_view>
 #include <tuple>
 
-#include "filter/allan.hpp"
+#include "filter/analysis/allan.hpp"
 #include "models/earth.hpp"
+#include "models/units.hpp"
 #include "rotation/encoder.hpp"
 #include "tools/commands.hpp"
 
 namespace rins::tools::cli {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kDegPerHour = kRadToDeg * 3600.0;            // rad/s → deg/h
-constexpr double kMicroG = 1.0 / (models::earth::g0 * 1e-6);  // m/s² → µg
 constexpr double kStaticToleranceDeg = 0.01;                  // encoder change allowed in a static log
 constexpr std::array<const char*, 6> kSensors = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
 
@@ -42,7 +40,7 @@ StaticRun read_static(const SampleSource& source) {
   SampleStream stream(source);
   const models::ImuSample first = stream.sample();  // t0: its increments are not used
   const Vector6d scale =
-      (Vector6d() << Eigen::Vector3d::Constant(kDegPerHour), Eigen::Vector3d::Constant(kMicroG)).finished();
+      (Vector6d() << Eigen::Vector3d::Constant((1.0 / units::kDegPerHourToRadPerS)), Eigen::Vector3d::Constant((1.0 / units::kMicroGToMPerS2))).finished();
   StaticRun run;
   for (auto& x : run.phase) x.assign(1, 0.0);
   Vector6d ref = Vector6d::Zero(), acc = Vector6d::Zero();
@@ -50,7 +48,7 @@ StaticRun read_static(const SampleSource& source) {
     const models::ImuSample& s = stream.sample();
     for (const auto& [name, angle, angle0] :
          {std::tuple{"enc_x", s.enc_x, first.enc_x}, std::tuple{"enc_z", s.enc_z, first.enc_z}})
-      if (const double moved = std::abs(rotation::wrap_pi(angle - angle0)) * kRadToDeg; moved > kStaticToleranceDeg) {
+      if (const double moved = std::abs(rotation::wrap_pi(angle - angle0)) * units::kRadToDeg; moved > kStaticToleranceDeg) {
         char buf[160];
         std::snprintf(buf, sizeof buf,
                       "%s moved %.4g deg from the first row (tolerance %g deg): allan needs a static "
@@ -72,7 +70,7 @@ StaticRun read_static(const SampleSource& source) {
 /// The configured noise of sensor i in the units of its curve (deg/h, µg; see filter::NoiseModel).
 filter::NoiseModel configured_noise(const models::ImuNoise& n, int i) {
   const bool gyro = i < 3;
-  const double s = gyro ? kDegPerHour : kMicroG;
+  const double s = gyro ? (1.0 / units::kDegPerHourToRadPerS) : (1.0 / units::kMicroGToMPerS2);
   return {(gyro ? n.gyro_arw : n.accel_vrw) * s, 0.0, (gyro ? n.gyro_rate_random_walk : n.accel_random_walk) * s,
           (gyro ? n.gyro_bias_instability : n.accel_bias_instability) * s,
           gyro ? n.gyro_bias_corr_time_s : n.accel_bias_corr_time_s};
@@ -129,7 +127,7 @@ void print_tables(std::ostream& os, const std::array<filter::AllanCurve, 6>& cur
   }
   os << "\nARW/VRW, B fit, RRW: the IEEE 952 reading, a fit of N²/τ + (2 ln2/π) B² + K²τ/3 to the curve;"
         "\nB min: σ/0.664 at the first minimum of the curve; GM σ, T: a fit of N²/τ + first-order"
-        "\nGauss–Markov(σ, T) + K²τ/3 (neither B measures a Gauss–Markov σ: see filter/allan.hpp)."
+        "\nGauss–Markov(σ, T) + K²τ/3 (neither B measures a Gauss–Markov σ: see filter/analysis/allan.hpp)."
      << (scenario ? "\ntruth: the configured noise; for B, the readings of the exact curve of that noise.\n" : "\n");
 }
 

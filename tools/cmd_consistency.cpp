@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "filter/consistency.hpp"
+#include "filter/analysis/consistency.hpp"
 #include "tools/commands.hpp"
 
 namespace rins::tools::cli {

@@ -1,5 +1,5 @@
 // rins fit: the paper's backward, velocity-based batch calibration (Zhang et al. 2015 §4;
-// filter/paper_fit.hpp) over a simulation of the scenario (default) or a log.
+// filter/offline/paper_fit.hpp) over a simulation of the scenario (default) or a log.
 
 #include <cmath>
 #include <cstdio>
@@ -9,17 +9,15 @@
 #include <numbers>
 #include <optional>
 
-#include "filter/paper_fit.hpp"
+#include "filter/offline/paper_fit.hpp"
 #include "tools/commands.hpp"
 #include "tools/csv.hpp"
 #include "tools/offline.hpp"
+#include "models/units.hpp"
 
 namespace rins::tools::cli {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kMicroG = models::earth::g0 * 1e-6;
 
 void write_outputs(FitRun& run, const config::Scenario& scenario, const std::filesystem::path& dir) {
   prepare_output_dir(dir);
@@ -38,27 +36,27 @@ void write_outputs(FitRun& run, const config::Scenario& scenario, const std::fil
                           p.t_end,
                           static_cast<double>(p.samples),
                           p.fitted ? 1.0 : 0.0,
-                          p.omega_r / kDeg,
-                          p.east.bias.x() / kMicroG,
-                          p.east.bias.y() / kMicroG,
+                          p.omega_r / units::kDegToRad,
+                          p.east.bias.x() / units::kMicroGToMPerS2,
+                          p.east.bias.y() / units::kMicroGToMPerS2,
                           trend(p.east, 1),
                           trend(p.east, 0),
-                          p.north.bias.x() / kMicroG,
-                          p.north.bias.y() / kMicroG,
+                          p.north.bias.x() / units::kMicroGToMPerS2,
+                          p.north.bias.y() / units::kMicroGToMPerS2,
                           trend(p.north, 1),
                           trend(p.north, 0),
-                          p.bias.x() / kMicroG,
-                          p.bias.y() / kMicroG,
-                          std::sqrt(p.bias_cov(0, 0)) / kMicroG,
-                          std::sqrt(p.bias_cov(1, 1)) / kMicroG,
-                          p.slope_up / kMicroG,
+                          p.bias.x() / units::kMicroGToMPerS2,
+                          p.bias.y() / units::kMicroGToMPerS2,
+                          std::sqrt(p.bias_cov(0, 0)) / units::kMicroGToMPerS2,
+                          std::sqrt(p.bias_cov(1, 1)) / units::kMicroGToMPerS2,
+                          p.slope_up / units::kMicroGToMPerS2,
                           p.has_step ? 1.0 : 0.0,
                           p.eq21.A_x,
                           p.eq21.B_x,
                           p.eq21.A_y,
                           p.eq21.B_y,
-                          p.dbeta_ax / kArcsec,
-                          p.dbeta_ay / kArcsec};
+                          p.dbeta_ax / units::kArcsecToRad,
+                          p.dbeta_ay / units::kArcsecToRad};
     periods.write_row(row);
   }
   periods.close();
@@ -95,10 +93,10 @@ void print(std::ostream& os, const FitRun& run, const filter::FitOptions& o) {
       continue;
     }
     for (const filter::AxisFit* a : {&p.east, &p.north})
-      put(" | %8.3f %8.3f %8.4f %8.2f", a->bias.x() / kMicroG, a->bias.y() / kMicroG, 1e3 * a->trend[1],
+      put(" | %8.3f %8.3f %8.4f %8.2f", a->bias.x() / units::kMicroGToMPerS2, a->bias.y() / units::kMicroGToMPerS2, 1e3 * a->trend[1],
           1e3 * a->trend[0]);
-    put(" | %8.3f %8.3f %7.3f %7.3f\n", p.bias.x() / kMicroG, p.bias.y() / kMicroG,
-        std::sqrt(p.bias_cov(0, 0)) / kMicroG, std::sqrt(p.bias_cov(1, 1)) / kMicroG);
+    put(" | %8.3f %8.3f %7.3f %7.3f\n", p.bias.x() / units::kMicroGToMPerS2, p.bias.y() / units::kMicroGToMPerS2,
+        std::sqrt(p.bias_cov(0, 0)) / units::kMicroGToMPerS2, std::sqrt(p.bias_cov(1, 1)) / units::kMicroGToMPerS2);
   }
   put("Table 1 form, Z-down periods (%s; A_x = 2dbeta_ax g/w, B_x = -2dbeta_ay g/w, A_y = -2dbeta_ay g/w, "
       "B_y = -2dbeta_ax g/w) [m/s]:\n",
@@ -108,7 +106,7 @@ void print(std::ostream& os, const FitRun& run, const filter::FitOptions& o) {
   for (const filter::PeriodFit& p : r.periods)
     if (p.has_step)
       put("%6d %6d %9.5f %9.5f %9.5f %9.5f %10.3f %10.3f\n", ++test, p.index, p.eq21.A_x, p.eq21.B_x, p.eq21.A_y,
-          p.eq21.B_y, p.dbeta_ax / kArcsec, p.dbeta_ay / kArcsec);
+          p.eq21.B_y, p.dbeta_ax / units::kArcsecToRad, p.dbeta_ay / units::kArcsecToRad);
   put("stages: %zu X turns; sigma: periods x%.2f (E vs N fits), dbeta x%.2f (Birge, %d dof), lever arms from %d dof\n",
       r.stages.size(), r.period_inflation, r.dbeta_birge, r.dbeta_dof, r.lever_dof);
   os << "final values (residuals to the prior: the correction to add to it"

@@ -7,12 +7,11 @@
 
 #include "tools/commands.hpp"
 #include "tools/log_io.hpp"
+#include "models/units.hpp"
 
 namespace rins::tools::cli {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
 
 }  // namespace
 
@@ -21,8 +20,8 @@ void print_summary(std::ostream& os, const NavigateSummary& s) {
   os << std::fixed << "navigated " << s.rows << " rows, " << std::setprecision(3) << s.t1 - s.t0 << " s (t = " << s.t0
      << " to " << s.t1 << " s) in " << s.wall_s << " s wall time\n";
   if (s.have_truth) {
-    const Eigen::Vector3d max_phi = s.max_abs_attitude_error_rad / kArcsec;
-    const Eigen::Vector3d final_phi = s.final_attitude_error_rad / kArcsec;
+    const Eigen::Vector3d max_phi = s.max_abs_attitude_error_rad / units::kArcsecToRad;
+    const Eigen::Vector3d final_phi = s.final_attitude_error_rad / units::kArcsecToRad;
     os << std::setprecision(3) << "  horizontal velocity error   max " << 1e3 * s.max_horizontal_velocity_error_m_s
        << " mm/s, final " << 1e3 * s.final_horizontal_velocity_error_m_s << " mm/s\n"
        << std::setprecision(2) << "  attitude error (E, N, U)    max |phi| " << max_phi.x() << ", " << max_phi.y()
@@ -32,11 +31,11 @@ void print_summary(std::ostream& os, const NavigateSummary& s) {
        << " m\n";
   } else {
     const nav::NavState& f = s.final_state;
-    const Eigen::Vector3d drift = position_difference_enu(f.position, s.initial_state.position);
+    const Eigen::Vector3d drift = models::position_difference_enu(f.position, s.initial_state.position);
     os << std::setprecision(4) << "  final velocity (E, N, U)    " << f.v_n.x() << ", " << f.v_n.y() << ", "
        << f.v_n.z() << " m/s\n"
-       << std::setprecision(8) << "  final position              lat " << f.position.lat_rad / kDeg << " deg, lon "
-       << f.position.lon_rad / kDeg << " deg, h " << std::setprecision(3) << f.position.height_m << " m\n"
+       << std::setprecision(8) << "  final position              lat " << f.position.lat_rad / units::kDegToRad << " deg, lon "
+       << f.position.lon_rad / units::kDegToRad << " deg, h " << std::setprecision(3) << f.position.height_m << " m\n"
        << "  drift from the start (E, N) " << drift.x() << ", " << drift.y() << " m\n";
   }
   os << "  solution   " << s.nav_path.string() << '\n' << "  scenario   " << s.resolved_path.string() << '\n';

@@ -10,8 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "filter/observability.hpp"
+#include "filter/analysis/observability.hpp"
 #include "tools/commands.hpp"
+#include "models/units.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -30,10 +31,9 @@ std::filesystem::path find_shipped(const std::string& rel) {
 
 /// Report unit of calibration state i (layout order from kNav) and the factor SI → unit.
 std::pair<const char*, double> unit_of(int i) {
-  constexpr double deg = std::numbers::pi / 180.0;
-  if (i < 3) return {"deg/h", 1.0 / (deg / 3600.0)};
-  if (i < 6) return {"ug", 1.0 / (models::earth::g0 * 1e-6)};
-  if (i < 8) return {"arcsec", 1.0 / (deg / 3600.0)};
+  if (i < 3) return {"deg/h", 1.0 / units::kDegPerHourToRadPerS};
+  if (i < 6) return {"ug", 1.0 / units::kMicroGToMPerS2};
+  if (i < 8) return {"arcsec", 1.0 / units::kArcsecToRad};
   return {"mm", 1e3};
 }
 

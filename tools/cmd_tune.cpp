@@ -1,5 +1,5 @@
 // rins tune: choose the filter's noise parameters by maximizing the innovation log-likelihood of a
-// log or of the scenario simulated on the fly (filter/tuning.hpp); write the tuned scenario.
+// log or of the scenario simulated on the fly (filter/analysis/tuning.hpp); write the tuned scenario.
 
 #include <cmath>
 #include <cstdio>
@@ -10,9 +10,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "filter/tuning.hpp"
+#include "filter/analysis/tuning.hpp"
 #include "models/earth.hpp"
 #include "tools/commands.hpp"
+#include "models/units.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -27,7 +28,7 @@ struct Unit {
 };
 
 Unit unit(TuneParam p) {
-  constexpr double deg = std::numbers::pi / 180.0, deg_h = deg / 3600.0, ug = models::earth::g0 * 1e-6;
+  constexpr double deg = units::kDegToRad, deg_h = units::kDegPerHourToRadPerS, ug = units::kMicroGToMPerS2;
   switch (p) {
     case TuneParam::gyro_arw: return {"gyro_arw_deg_per_sqrt_h", "deg/√h", deg / 60.0};
     case TuneParam::accel_vrw: return {"accel_vrw_ug_per_sqrt_hz", "µg/√Hz", ug};

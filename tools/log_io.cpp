@@ -6,12 +6,11 @@
 
 #include "nav/alignment.hpp"
 #include "rotation/encoder.hpp"
+#include "models/units.hpp"
 
 namespace rins::tools {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
 
 constexpr std::array<std::string_view, 9> kImuColumns = {"t",      "dtheta_x", "dtheta_y", "dtheta_z", "dvel_x",
                                                          "dvel_y", "dvel_z",   "enc_x",    "enc_z"};
@@ -43,8 +42,8 @@ void put_state(double* row, double t, const Eigen::Quaterniond& q, const Eigen::
   row[5] = v.x();
   row[6] = v.y();
   row[7] = v.z();
-  row[8] = p.lat_rad / kDeg;
-  row[9] = p.lon_rad / kDeg;
+  row[8] = p.lat_rad / units::kDegToRad;
+  row[9] = p.lon_rad / units::kDegToRad;
   row[10] = p.height_m;
 }
 
@@ -140,8 +139,8 @@ bool TruthReader::next(models::TruthState& x) {
   x.t = r[0];
   x.q_s_n = Eigen::Quaterniond(r[1], r[2], r[3], r[4]);
   x.v_n = get3(r + 5);
-  x.position.lat_rad = r[8] * kDeg;
-  x.position.lon_rad = r[9] * kDeg;
+  x.position.lat_rad = r[8] * units::kDegToRad;
+  x.position.lon_rad = r[9] * units::kDegToRad;
   x.position.height_m = r[10];
   x.gimbal.theta_x = r[11];
   x.gimbal.theta_z = r[12];
@@ -168,28 +167,11 @@ void TruthWriter::write(const models::TruthState& x) {
 
 // ---- navigation solution --------------------------------------------------------------------
 
-Eigen::Vector3d position_difference_enu(const models::Geodetic& p, const models::Geodetic& ref) {
-  const double rm = models::earth::radius_meridian(ref.lat_rad) + ref.height_m;
-  const double rn = models::earth::radius_transverse(ref.lat_rad) + ref.height_m;
-  return {rotation::wrap_pi(p.lon_rad - ref.lon_rad) * rn * std::cos(ref.lat_rad), (p.lat_rad - ref.lat_rad) * rm,
-          p.height_m - ref.height_m};
-}
-
-models::Geodetic offset_position(const models::Geodetic& ref, const Eigen::Vector3d& d) {
-  const double rm = models::earth::radius_meridian(ref.lat_rad) + ref.height_m;
-  const double rn = models::earth::radius_transverse(ref.lat_rad) + ref.height_m;
-  models::Geodetic p;
-  p.lat_rad = ref.lat_rad + d.y() / rm;
-  p.lon_rad = rotation::wrap_pi(ref.lon_rad + d.x() / (rn * std::cos(ref.lat_rad)));
-  p.height_m = ref.height_m + d.z();
-  return p;
-}
-
 NavErrors nav_errors(const nav::NavState& nav, const models::TruthState& truth) {
   NavErrors e;
   e.phi_n = nav::attitude_error(nav.q_s_n, truth.q_s_n);
   e.dv_n = nav.v_n - truth.v_n;
-  e.dp_n = position_difference_enu(nav.position, truth.position);
+  e.dp_n = models::position_difference_enu(nav.position, truth.position);
   return e;
 }
 
@@ -202,7 +184,7 @@ void NavWriter::write(const nav::NavState& s, const models::TruthState* truth) {
   if (with_errors_) {
     if (truth == nullptr) throw std::invalid_argument(csv_.path() + ": the error columns need the truth");
     errors_ = nav_errors(s, *truth);
-    put_error(&row[11], errors_.phi_n, 1.0 / kArcsec);
+    put_error(&row[11], errors_.phi_n, 1.0 / units::kArcsecToRad);
     put_error(&row[14], errors_.dv_n);
     put_error(&row[17], errors_.dp_n);
   }

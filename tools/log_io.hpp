@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "models/geodesy.hpp"
 #include "models/simulator.hpp"
 #include "nav/strapdown.hpp"
 #include "tools/csv.hpp"
@@ -112,11 +113,6 @@ struct NavErrors {
 };
 
 NavErrors nav_errors(const nav::NavState& nav, const models::TruthState& truth);
-
-/// Position error in metres ENU of `p` relative to `ref`, on the radii of curvature at `ref`.
-Eigen::Vector3d position_difference_enu(const models::Geodetic& p, const models::Geodetic& ref);
-/// `ref` moved by an ENU offset (m), on the radii of curvature at `ref` (inverse of the above).
-models::Geodetic offset_position(const models::Geodetic& ref, const Eigen::Vector3d& offset_enu_m);
 
 class NavWriter {
  public:

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "config/scenario.hpp"
-#include "filter/paper_fit.hpp"
-#include "filter/report.hpp"
-#include "filter/smoother.hpp"
+#include "filter/offline/paper_fit.hpp"
+#include "filter/offline/report.hpp"
+#include "filter/offline/smoother.hpp"
 #include "tools/pipeline.hpp"
 
 namespace rins::tools {

@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "nav/alignment.hpp"
+#include "nav/initial_state.hpp"
 #include "nav/navigator.hpp"
 #include "rotation/kinematics.hpp"
 #include "tools/log_io.hpp"
@@ -66,14 +67,7 @@ SimulateSummary simulate_to_files(const config::Scenario& scenario, const std::f
 }
 
 nav::NavState initial_nav_state(const config::Scenario& scenario, const models::ImuSample& first) {
-  const auto& init = scenario.nav.initial;
-  const Eigen::Matrix3d C_s_n = models::C_b_to_n(scenario.sim.site) * rotation::C_s_to_b(first.enc_x, first.enc_z);
-  nav::NavState s;
-  s.t = first.t;
-  s.q_s_n = nav::perturb_attitude(Eigen::Quaterniond(C_s_n).normalized(), init.attitude_error_rad);
-  s.v_n = init.velocity_error_m_s;
-  s.position = offset_position(scenario.sim.site.position, init.position_error_m);
-  return s;
+  return nav::initial_nav_state(scenario.sim.site, first, scenario.nav.initial);
 }
 
 // ---- SampleStream ----------------------------------------------------------------------------

@@ -1,6 +1,5 @@
-# tests/allan: the Allan deviation (filter/allan) and `rins allan`.
+# tests/allan: the Allan deviation (filter/analysis/allan) and `rins allan`.
 rins_add_test(test_allan test_allan.cpp)
-target_include_directories(test_allan PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 add_test(NAME cli_allan
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_allan.sh $<TARGET_FILE:rins> ${CMAKE_CURRENT_BINARY_DIR}/cli

@@ -1,4 +1,4 @@
-// filter/allan: the Allan deviation against the NIST/Stable32 reference values, the closed-form
+// filter/analysis/allan: the Allan deviation against the NIST/Stable32 reference values, the closed-form
 // noise terms, and the noise read off simulated static data (models::Simulator, no rotation).
 
 #include <gtest/gtest.h>
@@ -9,9 +9,10 @@
 #include <numbers>
 #include <vector>
 
-#include "filter/allan.hpp"
+#include "filter/analysis/allan.hpp"
 #include "models/earth.hpp"
 #include "models/simulator.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -19,8 +20,6 @@ namespace {
 using filter::AllanCurve;
 using filter::NoiseModel;
 
-constexpr double kDegPerHour = std::numbers::pi / 180.0 / 3600.0;  // rad/s
-constexpr double kMicroG = models::earth::g0 * 1e-6;               // m/s²
 constexpr std::array<const char*, 6> kSensors = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
 
 // NIST SP 1065 §12.3 / Stable32 test data, fractional frequency at τ0 = 1.
@@ -85,8 +84,8 @@ std::array<AllanCurve, 6> simulate_curves(const models::ImuNoise& noise, double 
   models::TruthState truth;
   while (sim.next(s, truth))
     for (int i = 0; i < 3; ++i) {
-      inc[i].push_back(s.dtheta[i] / kDegPerHour);
-      inc[i + 3].push_back(s.dvel[i] / kMicroG);
+      inc[i].push_back(s.dtheta[i] / units::kDegPerHourToRadPerS);
+      inc[i + 3].push_back(s.dvel[i] / units::kMicroGToMPerS2);
     }
   std::array<AllanCurve, 6> curves;
   for (int i = 0; i < 6; ++i)
@@ -96,7 +95,7 @@ std::array<AllanCurve, 6> simulate_curves(const models::ImuNoise& noise, double 
 
 /// The configured noise of sensor i in deg/h and µg.
 NoiseModel configured(const models::ImuNoise& n, int i) {
-  const double s = i < 3 ? kDegPerHour : kMicroG;
+  const double s = i < 3 ? units::kDegPerHourToRadPerS : units::kMicroGToMPerS2;
   return i < 3 ? NoiseModel{n.gyro_arw / s, 0.0, n.gyro_rate_random_walk / s, n.gyro_bias_instability / s,
                             n.gyro_bias_corr_time_s}
                : NoiseModel{n.accel_vrw / s, 0.0, n.accel_random_walk / s, n.accel_bias_instability / s,
@@ -105,8 +104,8 @@ NoiseModel configured(const models::ImuNoise& n, int i) {
 
 TEST(Allan, RecoversWhiteNoiseFromSimulatedStaticData) {
   models::ImuNoise noise;
-  noise.gyro_arw = 0.002 * kDegPerHour * 60.0;  // 0.002 deg/√h
-  noise.accel_vrw = 8.0 * kMicroG;              // 8 µg/√Hz
+  noise.gyro_arw = 0.002 * units::kDegPerHourToRadPerS * 60.0;  // 0.002 deg/√h
+  noise.accel_vrw = 8.0 * units::kMicroGToMPerS2;              // 8 µg/√Hz
   const auto curves = simulate_curves(noise, 2.0 * 3600.0, 100.0, 11);
   for (int i = 0; i < 6; ++i) {
     const NoiseModel truth = configured(noise, i), fit = filter::fit_ieee(curves[i]);
@@ -131,11 +130,11 @@ TEST(Allan, RecoversGaussMarkovBiasInstability) {
   // well posed: the Gauss–Markov hump (τ ≈ 1.9 T) stands well out of the white noise, and the
   // run lasts ~1000 T
   models::ImuNoise noise;
-  noise.gyro_arw = 0.002 * kDegPerHour * 60.0;
-  noise.gyro_bias_instability = 0.3 * kDegPerHour;
+  noise.gyro_arw = 0.002 * units::kDegPerHourToRadPerS * 60.0;
+  noise.gyro_bias_instability = 0.3 * units::kDegPerHourToRadPerS;
   noise.gyro_bias_corr_time_s = 30.0;
-  noise.accel_vrw = 8.0 * kMicroG;
-  noise.accel_bias_instability = 40.0 * kMicroG;
+  noise.accel_vrw = 8.0 * units::kMicroGToMPerS2;
+  noise.accel_bias_instability = 40.0 * units::kMicroGToMPerS2;
   noise.accel_bias_corr_time_s = 20.0;
   const auto curves = simulate_curves(noise, 8.0 * 3600.0, 20.0, 5);
   for (int i = 0; i < 6; ++i) {

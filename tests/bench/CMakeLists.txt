@@ -1,5 +1,5 @@
 # Benchmarks (Google Benchmark), not part of ctest: ./build/tests/bench/rins_bench
 find_package(benchmark REQUIRED)
 add_executable(rins_bench bench_nav.cpp bench_filter.cpp)
-target_link_libraries(rins_bench PRIVATE rins_config rins_filter rins_nav rins_models rins_rotation benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(rins_bench PRIVATE rins_config rins_filter rins_simulator benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(rins_bench PRIVATE RINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

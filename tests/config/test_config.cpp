@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "models/units.hpp"
 
 namespace {
 
@@ -21,11 +22,7 @@ using rins::config::load_scenario;
 using rins::config::parse_scenario;
 using rins::config::Scenario;
 using rins::config::to_yaml;
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = 9.80665e-6;
+namespace units = rins::units;
 
 std::string source(const std::string& rel) { return std::string(RINS_SOURCE_DIR) + "/" + rel; }
 
@@ -173,15 +170,15 @@ TEST(ShippedConfigs, Zhang2015UnitsAreConverted) {
   EXPECT_EQ(s.sim.rate_hz, 20.0);
   EXPECT_EQ(s.sim.duration_s, 3600.0);
   EXPECT_EQ(s.sim.seed, 1u);
-  EXPECT_NEAR(s.sim.site.position.lat_rad, 39.98 * kDeg, 1e-15);
-  EXPECT_NEAR(s.sim.site.position.lon_rad, 116.34 * kDeg, 1e-15);
+  EXPECT_NEAR(s.sim.site.position.lat_rad, 39.98 * units::kDegToRad, 1e-15);
+  EXPECT_NEAR(s.sim.site.position.lon_rad, 116.34 * units::kDegToRad, 1e-15);
   EXPECT_EQ(s.sim.site.position.height_m, 50.0);
   // residuals (truth − prior) of the paper
-  EXPECT_NEAR(s.sim.truth.install.beta_ax - s.prior.install.beta_ax, -5.5 * kArcsec, 1e-15);
-  EXPECT_NEAR(s.sim.truth.install.beta_ay - s.prior.install.beta_ay, 12.3 * kArcsec, 1e-15);
+  EXPECT_NEAR(s.sim.truth.install.beta_ax - s.prior.install.beta_ax, -5.5 * units::kArcsecToRad, 1e-15);
+  EXPECT_NEAR(s.sim.truth.install.beta_ay - s.prior.install.beta_ay, 12.3 * units::kArcsecToRad, 1e-15);
   EXPECT_NEAR(s.sim.truth.install.alpha_ax - s.prior.install.alpha_ax, 0.0, 1e-15);
-  EXPECT_NEAR(s.sim.truth.gyro_bias.x(), 0.03 * kDegPerHour, 1e-20);
-  EXPECT_NEAR(s.sim.truth.gyro_bias.y(), -0.03 * kDegPerHour, 1e-20);
+  EXPECT_NEAR(s.sim.truth.gyro_bias.x(), 0.03 * units::kDegPerHourToRadPerS, 1e-20);
+  EXPECT_NEAR(s.sim.truth.gyro_bias.y(), -0.03 * units::kDegPerHourToRadPerS, 1e-20);
   EXPECT_NEAR(s.sim.truth.accel_bias.x(), 50 * 9.80665e-6, 1e-18);
   EXPECT_NEAR(s.sim.truth.accel_bias.y(), -50 * 9.80665e-6, 1e-18);
   EXPECT_TRUE(s.sim.truth.lever_arm[0].isZero());
@@ -189,10 +186,10 @@ TEST(ShippedConfigs, Zhang2015UnitsAreConverted) {
   EXPECT_NEAR((s.sim.truth.lever_arm[2] - Eigen::Vector3d(0, -0.012, 0.022)).norm(), 0.0, 1e-17);
   EXPECT_TRUE(s.prior.gyro_scale_misalignment.isZero());
   // noise
-  EXPECT_NEAR(s.sim.noise.gyro_arw, 0.002 * kDeg / 60.0, 1e-20);
-  EXPECT_NEAR(s.sim.noise.gyro_bias_instability, 0.003 * kDegPerHour, 1e-20);
-  EXPECT_NEAR(s.sim.noise.accel_vrw, 8 * kMicroG, 1e-18);
-  EXPECT_NEAR(s.sim.noise.accel_bias_instability, 2 * kMicroG, 1e-18);
+  EXPECT_NEAR(s.sim.noise.gyro_arw, 0.002 * units::kDegToRad / 60.0, 1e-20);
+  EXPECT_NEAR(s.sim.noise.gyro_bias_instability, 0.003 * units::kDegPerHourToRadPerS, 1e-20);
+  EXPECT_NEAR(s.sim.noise.accel_vrw, 8 * units::kMicroGToMPerS2, 1e-18);
+  EXPECT_NEAR(s.sim.noise.accel_bias_instability, 2 * units::kMicroGToMPerS2, 1e-18);
   EXPECT_EQ(s.sim.noise.gyro_rate_random_walk, 0.0);
   EXPECT_EQ(s.sim.noise.gyro_bias_corr_time_s, 3600.0);
   // rotation: 9 alternating + 1 Z turns, an X flip, the same again, the flip back
@@ -206,14 +203,14 @@ TEST(ShippedConfigs, Zhang2015UnitsAreConverted) {
       const auto& z = seg[11 * half + k];
       EXPECT_EQ(z.axis, rins::rotation::Axis::Z);
       EXPECT_NEAR(z.angle_rad, (k % 2 == 0 ? 1.0 : -1.0) * 2.0 * std::numbers::pi, 1e-15) << k;
-      EXPECT_NEAR(z.rate_rad_s, 6 * kDeg, 1e-17);
-      EXPECT_NEAR(z.accel_rad_s2, 6 * kDeg, 1e-17);
+      EXPECT_NEAR(z.rate_rad_s, 6 * units::kDegToRad, 1e-17);
+      EXPECT_NEAR(z.accel_rad_s2, 6 * units::kDegToRad, 1e-17);
       EXPECT_EQ(z.dwell_s, k == 9 ? 5.0 : 0.0);
     }
     const auto& x = seg[11 * half + 10];
     EXPECT_EQ(x.axis, rins::rotation::Axis::X);
     EXPECT_NEAR(x.angle_rad, (half == 0 ? 1.0 : -1.0) * std::numbers::pi, 1e-15);
-    EXPECT_NEAR(x.rate_rad_s, 30 * kDeg, 1e-16);
+    EXPECT_NEAR(x.rate_rad_s, 30 * units::kDegToRad, 1e-16);
   }
   EXPECT_EQ(s.nav.vertical.mode, rins::nav::VerticalChannel::Mode::ReferenceHeight);
   EXPECT_EQ(s.nav.vertical.reference_height_m, 50.0);
@@ -245,10 +242,10 @@ TEST(ShippedConfigs, FullSizeEffectHasEveryComponent) {
   const double residual[] = {t.beta_ax - p.beta_ax,   t.beta_ay - p.beta_ay,     t.alpha_ax - p.alpha_ax,
                              t.alpha_ay - p.alpha_ay, t.delta_azx - p.delta_azx, t.delta_azy - p.delta_azy};
   for (double r : residual) {
-    EXPECT_GE(std::abs(r), 1.0 * kArcsec);
-    EXPECT_LE(std::abs(r), 20.0 * kArcsec);
+    EXPECT_GE(std::abs(r), 1.0 * units::kArcsecToRad);
+    EXPECT_LE(std::abs(r), 20.0 * units::kArcsecToRad);
   }
-  EXPECT_NEAR(residual[0], -5.5 * kArcsec, 1e-15);
+  EXPECT_NEAR(residual[0], -5.5 * units::kArcsecToRad, 1e-15);
 }
 
 // ---- defaults, expansion, round trip --------------------------------------------------------
@@ -280,11 +277,11 @@ TEST(Schema, TimesAndAlternateExpand) {
   const auto& seg = s.sim.scheme.segments;
   ASSERT_EQ(seg.size(), 6u);
   const double expected_deg[] = {-90, 90, -90, 45, 45, 30};
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(seg[i].angle_rad, expected_deg[i] * kDeg, 1e-15) << i;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(seg[i].angle_rad, expected_deg[i] * units::kDegToRad, 1e-15) << i;
   EXPECT_EQ(seg[1].dwell_s, 2.0);
   EXPECT_EQ(seg[4].dwell_s, 0.0);
   EXPECT_EQ(seg[1].axis, rins::rotation::Axis::X);
-  EXPECT_NEAR(seg[0].accel_rad_s2, 20 * kDeg, 1e-16);
+  EXPECT_NEAR(seg[0].accel_rad_s2, 20 * units::kDegToRad, 1e-16);
 }
 
 TEST(Schema, ToYamlRoundTripsEveryShippedConfig) {
@@ -307,8 +304,8 @@ TEST(Schema, ToYamlRoundTripsUnusualValues) {
   s.name = "true";  // strings that look like other YAML types
   s.description = "a: b # not a comment\nsecond line, 'quoted' \"too\"";
   s.sim.seed = 18446744073709551615ull;
-  s.sim.site.position.lat_rad = -89.9999 * kDeg;
-  s.sim.site.position.lon_rad = 359.5 * kDeg;
+  s.sim.site.position.lat_rad = -89.9999 * units::kDegToRad;
+  s.sim.site.position.lon_rad = 359.5 * units::kDegToRad;
   s.sim.site.heading_rad = 0.1234567890123;
   s.sim.scheme.name = "null";
   s.sim.scheme.repeat = 3;

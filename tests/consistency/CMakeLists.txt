@@ -2,9 +2,7 @@
 # (`rins consistency`), observability of rotation schemes (`rins observability`).
 rins_add_test(test_chi2 test_chi2.cpp)
 rins_add_test(test_consistency test_consistency.cpp)
-target_include_directories(test_consistency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 rins_add_test(test_observability test_observability.cpp)
-target_include_directories(test_observability PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # command line (short runs): rins_consistency_cli(<name> <exit code> <regex> <args...>)
 set(RINS_CONS_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli)

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "filter/consistency.hpp"
+#include "filter/analysis/consistency.hpp"
 
 namespace rins::filter {
 namespace {

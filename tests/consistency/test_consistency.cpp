@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "filter/consistency.hpp"
+#include "filter/analysis/consistency.hpp"
 #include "support/run_support.hpp"
 
 namespace rins::test {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-#include "filter/observability.hpp"
+#include "filter/analysis/observability.hpp"
 #include "support/run_support.hpp"
 
 namespace rins::test {

@@ -1,6 +1,5 @@
-# tests/fit: the paper's batch calibration (filter/paper_fit.hpp, rins fit).
+# tests/fit: the paper's batch calibration (filter/offline/paper_fit.hpp, rins fit).
 rins_add_test(test_paper_fit test_paper_fit.cpp)
-target_include_directories(test_paper_fit PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 
 # the command line: the paper's experiment simulated for 1300 s (one Z-up and one Z-down period)
 add_test(NAME cli_fit

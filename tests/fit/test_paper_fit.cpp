@@ -1,4 +1,4 @@
-// rins fit, the paper's batch calibration (filter/paper_fit.hpp): Table 1 read back to the
+// rins fit, the paper's batch calibration (filter/offline/paper_fit.hpp): Table 1 read back to the
 // paper's Δβ, and recovery of a simulated truth — ideal sensors, the noisy shipped scenario, the
 // prior bias calibrated with Z up or not.
 
@@ -10,23 +10,22 @@
 #include <memory>
 #include <vector>
 
-#include "filter/paper_fit.hpp"
+#include "filter/offline/paper_fit.hpp"
 #include "support/run_support.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
 
 using filter::FitResult;
 
-constexpr double kMm = 1e-3;
-constexpr double kMicroG = models::earth::g0 * 1e-6;
 
 // ---- paper Table 1 ---------------------------------------------------------------------------
 
-// Table 1's reading (filter/paper_fit.hpp): A_x = 2Δβ_ax g/ω_r, B_x = −2Δβ_ay g/ω_r,
+// Table 1's reading (filter/offline/paper_fit.hpp): A_x = 2Δβ_ax g/ω_r, B_x = −2Δβ_ay g/ω_r,
 // A_y = −2Δβ_ay g/ω_r, B_y = −2Δβ_ax g/ω_r// (Δβ in the sign convention of Eq 8/9), averaging the x and y fits.
 TEST(PaperTable1, GivesThePapersFinalDbeta) {
-  const double w = 6.0 * kDeg, g = 9.8;
+  const double w = 6.0 * units::kDegToRad, g = 9.8;
   filter::Eq21Dbeta mean;
   for (const filter::Eq21Coefficients& c : filter::paper_table1()) {
     const filter::Eq21Dbeta d = filter::dbeta_from_eq21(c, w, g);
@@ -40,18 +39,18 @@ TEST(PaperTable1, GivesThePapersFinalDbeta) {
   std::printf(
       "[measured] Table 1 -> dbeta_ax %.2f arcsec (x fit %.2f, y fit %.2f), dbeta_ay %.2f arcsec "
       "(x fit %.2f, y fit %.2f); paper: -5.5 and 12.3\n",
-      mean.ax() / kArcsec, mean.ax_from_x / kArcsec, mean.ax_from_y / kArcsec, mean.ay() / kArcsec,
-      mean.ay_from_x / kArcsec, mean.ay_from_y / kArcsec);
-  EXPECT_NEAR(mean.ax() / kArcsec, -5.5, 0.05);
-  EXPECT_NEAR(mean.ay() / kArcsec, 12.3, 0.05);
-  EXPECT_NEAR(mean.ax_from_x / kArcsec, -5.27, 0.02);  // |Δβ_ax| 5.3–5.5″
-  EXPECT_NEAR(mean.ay_from_x / kArcsec, 12.56, 0.02);  // |Δβ_ay| 12.3–12.6″
+      mean.ax() / units::kArcsecToRad, mean.ax_from_x / units::kArcsecToRad, mean.ax_from_y / units::kArcsecToRad, mean.ay() / units::kArcsecToRad,
+      mean.ay_from_x / units::kArcsecToRad, mean.ay_from_y / units::kArcsecToRad);
+  EXPECT_NEAR(mean.ax() / units::kArcsecToRad, -5.5, 0.05);
+  EXPECT_NEAR(mean.ay() / units::kArcsecToRad, 12.3, 0.05);
+  EXPECT_NEAR(mean.ax_from_x / units::kArcsecToRad, -5.27, 0.02);  // |Δβ_ax| 5.3–5.5″
+  EXPECT_NEAR(mean.ay_from_x / units::kArcsecToRad, 12.56, 0.02);  // |Δβ_ay| 12.3–12.6″
   // Eq 21's relations as printed on the labelled columns disagree between the x and y fits:
   // A_y = −2Δβ_ax g/ω_r would make Δβ_ax = +12.1″ from the y fit against −5.3″ from the x fit
-  const double ax_printed_y = -(-0.01098) * w / (2.0 * g) / kArcsec;
-  EXPECT_GT(std::abs(ax_printed_y - mean.ax_from_x / kArcsec), 10.0);
+  const double ax_printed_y = -(-0.01098) * w / (2.0 * g) / units::kArcsecToRad;
+  EXPECT_GT(std::abs(ax_printed_y - mean.ax_from_x / units::kArcsecToRad), 10.0);
   // the reading backwards: ∇' = [2Δβ_ax g, −2Δβ_ay g] gives Table 1's signs and magnitudes
-  const Eigen::Vector2d nabla(2.0 * -5.5 * kArcsec * g, -2.0 * 12.3 * kArcsec * g);
+  const Eigen::Vector2d nabla(2.0 * -5.5 * units::kArcsecToRad * g, -2.0 * 12.3 * units::kArcsecToRad * g);
   const filter::Eq21Coefficients c = filter::eq21_from_bias_step(nabla, nabla, w);
   std::printf("[measured] dbeta (-5.5, 12.3) arcsec in Table 1's form: A_x %.4f B_x %.4f A_y %.4f B_y %.4f m/s\n",
               c.A_x, c.B_x, c.A_y, c.B_y);
@@ -60,8 +59,8 @@ TEST(PaperTable1, GivesThePapersFinalDbeta) {
   EXPECT_NEAR(c.A_y, -0.0112, 1e-4);
   EXPECT_NEAR(c.B_y, 0.0050, 1e-4);
   const filter::Eq21Dbeta back = filter::dbeta_from_eq21(c, w, g);
-  EXPECT_NEAR(back.ax() / kArcsec, -5.5, 1e-9);
-  EXPECT_NEAR(back.ay() / kArcsec, 12.3, 1e-9);
+  EXPECT_NEAR(back.ax() / units::kArcsecToRad, -5.5, 1e-9);
+  EXPECT_NEAR(back.ay() / units::kArcsecToRad, 12.3, 1e-9);
 }
 
 // ---- the fit on simulated data ---------------------------------------------------------------
@@ -97,12 +96,12 @@ struct Errors {
 Errors errors(const FitResult& r, const config::Scenario& s) {
   const models::ImuParameters &t = s.sim.truth, &p = s.prior;
   Eigen::Matrix<double, 6, 1> truth;
-  truth << (t.install.beta_ax - p.install.beta_ax) / kArcsec, (t.install.beta_ay - p.install.beta_ay) / kArcsec,
-      (t.lever_arm[1] - p.lever_arm[1]).tail<2>() / kMm, (t.lever_arm[2] - p.lever_arm[2]).tail<2>() / kMm;
+  truth << (t.install.beta_ax - p.install.beta_ax) / units::kArcsecToRad, (t.install.beta_ay - p.install.beta_ay) / units::kArcsecToRad,
+      (t.lever_arm[1] - p.lever_arm[1]).tail<2>() / units::kMmToM, (t.lever_arm[2] - p.lever_arm[2]).tail<2>() / units::kMmToM;
   Errors e;
-  e.error << r.dbeta_ax / kArcsec, r.dbeta_ay / kArcsec, r.lever / kMm;
+  e.error << r.dbeta_ax / units::kArcsecToRad, r.dbeta_ay / units::kArcsecToRad, r.lever / units::kMmToM;
   e.error -= truth;
-  e.sigma << r.sigma_dbeta_ax / kArcsec, r.sigma_dbeta_ay / kArcsec, r.sigma_lever() / kMm;
+  e.sigma << r.sigma_dbeta_ax / units::kArcsecToRad, r.sigma_dbeta_ay / units::kArcsecToRad, r.sigma_lever() / units::kMmToM;
   return e;
 }
 
@@ -112,7 +111,7 @@ Errors report(const char* what, const FitResult& r, const config::Scenario& s) {
       "[measured] %s: dbeta_ax error %+.3f (sigma %.3f), dbeta_ay error %+.3f (sigma %.3f) arcsec; lever arm "
       "errors y.y %+.3f (%.3f) y.z %+.3f (%.3f) z.y %+.3f (%.3f) z.z %+.3f (%.3f) mm; b_z %.2f +- %.2f ug\n",
       what, e.error[0], e.sigma[0], e.error[1], e.sigma[1], e.error[2], e.sigma[2], e.error[3], e.sigma[3], e.error[4],
-      e.sigma[4], e.error[5], e.sigma[5], r.bias_z / kMicroG, r.sigma_bias_z / kMicroG);
+      e.sigma[4], e.error[5], e.sigma[5], r.bias_z / units::kMicroGToMPerS2, r.sigma_bias_z / units::kMicroGToMPerS2);
   EXPECT_TRUE(r.dbeta_valid);
   EXPECT_TRUE(r.lever_valid);
   return e;
@@ -138,7 +137,7 @@ TEST(PaperFit, IdealSensorsRecoverTheTruth) {
   EXPECT_LT(e.error.head<2>().cwiseAbs().maxCoeff(), 0.02);       // arcsec
   for (int i : {2, 3, 5}) EXPECT_LT(std::abs(e.error[i]), 0.03);  // mm
   EXPECT_LT(std::abs(e.error[4]), 0.15);                          // r_z·e_y: barely in the horizontal velocity
-  EXPECT_NEAR(r.bias_z / kMicroG, 50.0, 0.05);
+  EXPECT_NEAR(r.bias_z / units::kMicroGToMPerS2, 50.0, 0.05);
   ASSERT_EQ(r.periods.size(), 6u);
   for (const auto& p : r.periods) {
     EXPECT_TRUE(p.fitted);
@@ -149,10 +148,10 @@ TEST(PaperFit, IdealSensorsRecoverTheTruth) {
   s.prior = r.corrected(s.prior);
   const FitResult again = run_fit(s);
   std::printf("[measured] refit after compensation: dbeta %.4f %.4f arcsec, lever arms %.4f %.4f %.4f %.4f mm\n",
-              again.dbeta_ax / kArcsec, again.dbeta_ay / kArcsec, again.lever[0] / kMm, again.lever[1] / kMm,
-              again.lever[2] / kMm, again.lever[3] / kMm);
-  EXPECT_LT(std::max(std::abs(again.dbeta_ax), std::abs(again.dbeta_ay)), 0.02 * kArcsec);
-  EXPECT_LT(again.lever.cwiseAbs().maxCoeff(), 0.15 * kMm);
+              again.dbeta_ax / units::kArcsecToRad, again.dbeta_ay / units::kArcsecToRad, again.lever[0] / units::kMmToM, again.lever[1] / units::kMmToM,
+              again.lever[2] / units::kMmToM, again.lever[3] / units::kMmToM);
+  EXPECT_LT(std::max(std::abs(again.dbeta_ax), std::abs(again.dbeta_ay)), 0.02 * units::kArcsecToRad);
+  EXPECT_LT(again.lever.cwiseAbs().maxCoeff(), 0.15 * units::kMmToM);
 }
 
 TEST(PaperFit, ShippedScenarioWithinItsStatedSigma) {
@@ -199,7 +198,7 @@ TEST(PaperFit, BiasCalibratedWithZUpOrNot) {
   s.prior.accel_bias.setZero();
   const std::vector<FitResult> not_calibrated = run_fits(s, {difference, z_down});
   const auto error = [&](const FitResult& r) -> Eigen::Vector2d {
-    return Eigen::Vector2d(r.dbeta_ax - d.beta_ax, r.dbeta_ay - d.beta_ay) / kArcsec;
+    return Eigen::Vector2d(r.dbeta_ax - d.beta_ax, r.dbeta_ay - d.beta_ay) / units::kArcsecToRad;
   };
   const Eigen::Vector2d c_diff = error(calibrated[0]), c_down = error(calibrated[1]);
   const Eigen::Vector2d n_diff = error(not_calibrated[0]), n_down = error(not_calibrated[1]);
@@ -210,7 +209,7 @@ TEST(PaperFit, BiasCalibratedWithZUpOrNot) {
   for (const Eigen::Vector2d* e : {&c_diff, &c_down, &n_diff}) EXPECT_LT(e->cwiseAbs().maxCoeff(), 0.02);
   EXPECT_GT(n_down.cwiseAbs().maxCoeff(), 1.0);  // that reading halves Δβ and adds Δ∇/2g (50 µg ≈ 2.6″)
   const filter::PeriodFit& up = calibrated[1].periods.front();
-  EXPECT_LT(up.bias.norm(), 0.05 * kMicroG);  // Z up is clean when the bias was calibrated with Z up
+  EXPECT_LT(up.bias.norm(), 0.05 * units::kMicroGToMPerS2);  // Z up is clean when the bias was calibrated with Z up
 }
 
 TEST(PaperFit, RejectsBadInput) {

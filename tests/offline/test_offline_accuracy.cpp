@@ -22,9 +22,10 @@
 #include <thread>
 #include <vector>
 
-#include "filter/smoother.hpp"
+#include "filter/offline/smoother.hpp"
 #include "support/run_support.hpp"
 #include "tools/offline.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -90,7 +91,7 @@ TEST(OfflineAccuracy, SmootherNoWorseThanOnlineNoWorseThanPaperFitOver20Seeds) {
     int first, count;
     double unit;
   };
-  const Group groups[] = {{"dbeta", 0, 2, kArcsec}, {"lever arms", 2, 4, 1e-3}};
+  const Group groups[] = {{"dbeta", 0, 2, units::kArcsecToRad}, {"lever arms", 2, 4, 1e-3}};
   for (const Group& g : groups) {
     double on = 0.0, sm = 0.0, fi = 0.0;
     for (const SeedResult& r : results)
@@ -114,7 +115,7 @@ TEST(OfflineAccuracy, SmootherNoWorseThanOnlineNoWorseThanPaperFitOver20Seeds) {
     const double se = std::sqrt(var / static_cast<double>(d.size()));
     std::printf("[measured] %d seeds, RMS error of %s: smoothed %.5f, online %.5f (ratio %.5f), paper fit %.4f %s; "
                 "paired mean (e_s^2 - e_o^2)/sigma^2 %+.4f +- %.4f\n",
-                kSeeds, g.name, sm, on, sm / on, fi, g.unit == kArcsec ? "arcsec" : "mm", mean, se);
+                kSeeds, g.name, sm, on, sm / on, fi, g.unit == units::kArcsecToRad ? "arcsec" : "mm", mean, se);
     EXPECT_LE(mean, 2.0 * se) << g.name << ": the smoother is significantly worse than the online filter";
     EXPECT_LE(on, fi) << g.name;
   }
@@ -125,7 +126,7 @@ TEST(OfflineAccuracy, SmootherNoWorseThanOnlineNoWorseThanPaperFitOver20Seeds) {
       sm += r.smoothed[i] * r.smoothed[i];
       fi += r.fit[i] * r.fit[i];
     }
-    const double u = i < 2 ? kArcsec : 1e-3;
+    const double u = i < 2 ? units::kArcsecToRad : 1e-3;
     std::printf("[measured]   %-10s RMS smoothed %.4f online %.4f fit %.4f\n",
                 L::state_names[static_cast<std::size_t>(L::dbeta.idx + i)].data(), std::sqrt(sm / kSeeds) / u,
                 std::sqrt(on / kSeeds) / u, std::sqrt(fi / kSeeds) / u);

@@ -6,8 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "filter/smoother.hpp"
+#include "filter/offline/smoother.hpp"
 #include "support/run_support.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -76,9 +77,9 @@ TEST(Smoothers, IteratedBatchSmootherCalibratesThePaperScenario) {
   for (double c : sm.correction_norms) std::printf(" %.2e", c);
   std::printf("): dbeta err %.3f %.3f arcsec (3sigma %.3f %.3f), lever err %.3f %.3f %.3f %.3f mm; online: %.3f %.3f arcsec, "
               "%.3f %.3f %.3f %.3f mm\n",
-              err_s[L::dbeta.idx] / kArcsec, err_s[L::dbeta.idx + 1] / kArcsec, 3 * sm.sigma[L::dbeta.idx] / kArcsec,
-              3 * sm.sigma[L::dbeta.idx + 1] / kArcsec, err_s[17] * 1e3, err_s[18] * 1e3, err_s[19] * 1e3,
-              err_s[20] * 1e3, err_f[L::dbeta.idx] / kArcsec, err_f[L::dbeta.idx + 1] / kArcsec, err_f[17] * 1e3,
+              err_s[L::dbeta.idx] / units::kArcsecToRad, err_s[L::dbeta.idx + 1] / units::kArcsecToRad, 3 * sm.sigma[L::dbeta.idx] / units::kArcsecToRad,
+              3 * sm.sigma[L::dbeta.idx + 1] / units::kArcsecToRad, err_s[17] * 1e3, err_s[18] * 1e3, err_s[19] * 1e3,
+              err_s[20] * 1e3, err_f[L::dbeta.idx] / units::kArcsecToRad, err_f[L::dbeta.idx + 1] / units::kArcsecToRad, err_f[17] * 1e3,
               err_f[18] * 1e3, err_f[19] * 1e3, err_f[20] * 1e3);
   for (const auto& st : sm.solver_stats)
     std::printf("[measured] batch solve: %zu unknowns, nnz(J) %zu, nnz(L) %.0f, assemble %.2f s, analyse %.3f s, "

@@ -1,4 +1,2 @@
 rins_add_test(test_navigation_physics test_navigation_physics.cpp)
-target_include_directories(test_navigation_physics PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 rins_add_test(test_calibration_accuracy test_calibration_accuracy.cpp)
-target_include_directories(test_calibration_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -7,13 +7,12 @@
 #include <limits>
 
 #include "support/run_support.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
 
 using L = filter::DefaultLayout;
-constexpr double kMm = 1e-3;
-constexpr double kMicroG = models::earth::g0 * 1e-6;
 
 /// Prints the final calibration against the truth and checks every calibration, drift and bias
 /// error against k·σ. Returns the error vector.
@@ -22,16 +21,16 @@ filter::Vector report_and_check(const char* label, const config::Scenario& s, co
   const filter::Vector& sd = r.final.sigma;
   std::printf("[measured] %s: dbeta err %.3f %.3f arcsec (3sigma %.3f %.3f); lever y err %.3f %.3f mm, z err %.3f %.3f mm "
               "(3sigma %.3f %.3f %.3f %.3f); zupt %llu accepted, %llu rejected\n",
-              label, err[L::dbeta.idx] / kArcsec, err[L::dbeta.idx + 1] / kArcsec, 3 * sd[L::dbeta.idx] / kArcsec,
-              3 * sd[L::dbeta.idx + 1] / kArcsec, err[L::lever_y.idx] / kMm, err[L::lever_y.idx + 1] / kMm,
-              err[L::lever_z.idx] / kMm, err[L::lever_z.idx + 1] / kMm, 3 * sd[L::lever_y.idx] / kMm,
-              3 * sd[L::lever_y.idx + 1] / kMm, 3 * sd[L::lever_z.idx] / kMm, 3 * sd[L::lever_z.idx + 1] / kMm,
+              label, err[L::dbeta.idx] / units::kArcsecToRad, err[L::dbeta.idx + 1] / units::kArcsecToRad, 3 * sd[L::dbeta.idx] / units::kArcsecToRad,
+              3 * sd[L::dbeta.idx + 1] / units::kArcsecToRad, err[L::lever_y.idx] / units::kMmToM, err[L::lever_y.idx + 1] / units::kMmToM,
+              err[L::lever_z.idx] / units::kMmToM, err[L::lever_z.idx + 1] / units::kMmToM, 3 * sd[L::lever_y.idx] / units::kMmToM,
+              3 * sd[L::lever_y.idx + 1] / units::kMmToM, 3 * sd[L::lever_z.idx] / units::kMmToM, 3 * sd[L::lever_z.idx + 1] / units::kMmToM,
               static_cast<unsigned long long>(r.stats.zupt_accepted), static_cast<unsigned long long>(r.stats.zupt_rejected));
   std::printf("[measured] %s: gyro drift err %.4f %.4f %.4f deg/h (3sigma %.4f %.4f %.4f); accel bias err %.2f %.2f %.2f ug "
               "(3sigma %.2f %.2f %.2f)\n",
-              label, err[9] / kDegPerHour, err[10] / kDegPerHour, err[11] / kDegPerHour, 3 * sd[9] / kDegPerHour,
-              3 * sd[10] / kDegPerHour, 3 * sd[11] / kDegPerHour, err[12] / kMicroG, err[13] / kMicroG, err[14] / kMicroG,
-              3 * sd[12] / kMicroG, 3 * sd[13] / kMicroG, 3 * sd[14] / kMicroG);
+              label, err[9] / units::kDegPerHourToRadPerS, err[10] / units::kDegPerHourToRadPerS, err[11] / units::kDegPerHourToRadPerS, 3 * sd[9] / units::kDegPerHourToRadPerS,
+              3 * sd[10] / units::kDegPerHourToRadPerS, 3 * sd[11] / units::kDegPerHourToRadPerS, err[12] / units::kMicroGToMPerS2, err[13] / units::kMicroGToMPerS2, err[14] / units::kMicroGToMPerS2,
+              3 * sd[12] / units::kMicroGToMPerS2, 3 * sd[13] / units::kMicroGToMPerS2, 3 * sd[14] / units::kMicroGToMPerS2);
   EXPECT_EQ(r.stats.health_failures, 0u) << r.health;
   for (int i = L::kNav; i < L::kSize; ++i)
     EXPECT_LE(std::abs(err[i]), k * sd[i]) << "state " << L::state_names[static_cast<std::size_t>(i)];
@@ -40,12 +39,12 @@ filter::Vector report_and_check(const char* label, const config::Scenario& s, co
 
 void expect_target_2(const filter::Vector& err, const filter::Vector& sd) {
   for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) {
-    EXPECT_LE(std::abs(err[i]), 0.1 * kArcsec) << L::state_names[static_cast<std::size_t>(i)];
-    EXPECT_LE(3 * sd[i], 0.3 * kArcsec) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(std::abs(err[i]), 0.1 * units::kArcsecToRad) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(3 * sd[i], 0.3 * units::kArcsecToRad) << L::state_names[static_cast<std::size_t>(i)];
   }
   for (int i = L::lever_y.idx; i < L::lever_z.end(); ++i) {
-    EXPECT_LE(std::abs(err[i]), 0.3 * kMm) << L::state_names[static_cast<std::size_t>(i)];
-    EXPECT_LE(3 * sd[i], 1.0 * kMm) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(std::abs(err[i]), 0.3 * units::kMmToM) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(3 * sd[i], 1.0 * units::kMmToM) << L::state_names[static_cast<std::size_t>(i)];
   }
 }
 
@@ -66,14 +65,14 @@ TEST(Calibration, FullSizeEffectTruthShowsTheCostOfTheDefaultLayout) {
   const filter::Vector& sd = r.final.sigma;
   std::printf("[measured] full size effect (model error): dbeta err %.3f %.3f arcsec (3sigma %.3f %.3f); lever err "
               "%.3f %.3f %.3f %.3f mm\n",
-              err[L::dbeta.idx] / kArcsec, err[L::dbeta.idx + 1] / kArcsec, 3 * sd[L::dbeta.idx] / kArcsec,
-              3 * sd[L::dbeta.idx + 1] / kArcsec, err[L::lever_y.idx] / kMm, err[L::lever_y.idx + 1] / kMm,
-              err[L::lever_z.idx] / kMm, err[L::lever_z.idx + 1] / kMm);
+              err[L::dbeta.idx] / units::kArcsecToRad, err[L::dbeta.idx + 1] / units::kArcsecToRad, 3 * sd[L::dbeta.idx] / units::kArcsecToRad,
+              3 * sd[L::dbeta.idx + 1] / units::kArcsecToRad, err[L::lever_y.idx] / units::kMmToM, err[L::lever_y.idx + 1] / units::kMmToM,
+              err[L::lever_z.idx] / units::kMmToM, err[L::lever_z.idx + 1] / units::kMmToM);
   EXPECT_EQ(r.stats.health_failures, 0u) << r.health;
   // the unmodelled x-accelerometer arm and installation angles act at rest like biases that the
   // bias states absorb; what is left costs a fraction of a millimetre of lever arm and no Δβ accuracy
-  for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) EXPECT_LE(std::abs(err[i]), 0.1 * kArcsec);
-  for (int i = L::lever_y.idx; i < L::lever_z.end(); ++i) EXPECT_LE(std::abs(err[i]), 0.5 * kMm);
+  for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) EXPECT_LE(std::abs(err[i]), 0.1 * units::kArcsecToRad);
+  for (int i = L::lever_y.idx; i < L::lever_z.end(); ++i) EXPECT_LE(std::abs(err[i]), 0.5 * units::kMmToM);
 }
 
 // Target 3: a first consistency check over 20 seeds.
@@ -101,7 +100,7 @@ TEST(Calibration, XLockedSchemeLeavesDbetaUnobservable) {
     const double moved = i == L::dbeta.idx ? r.final.calibration.install.beta_ax - s.prior.install.beta_ax
                                            : r.final.calibration.install.beta_ay - s.prior.install.beta_ay;
     std::printf("[measured] x-locked %s: sigma %.2f -> %.2f arcsec (ratio %.3f), estimate moved %.2f arcsec\n",
-                L::state_names[static_cast<std::size_t>(i)].data(), s0 / kArcsec, s1 / kArcsec, s1 / s0, moved / kArcsec);
+                L::state_names[static_cast<std::size_t>(i)].data(), s0 / units::kArcsecToRad, s1 / units::kArcsecToRad, s1 / s0, moved / units::kArcsecToRad);
     EXPECT_GT(s1 / s0, 0.3);
     EXPECT_LE(std::abs(moved), s1);
   }
@@ -131,9 +130,9 @@ TEST(Calibration, ConvergesWhileRunning) {
     std::printf(" %s %.0f s;", L::state_names[static_cast<std::size_t>(i)].data(), t_conv);
   }
   std::printf("\n[measured] dbeta error at %.0f s (after the second flip): %.3f %.3f arcsec\n", t_check,
-              err_after_second[L::dbeta.idx] / kArcsec, err_after_second[L::dbeta.idx + 1] / kArcsec);
+              err_after_second[L::dbeta.idx] / units::kArcsecToRad, err_after_second[L::dbeta.idx + 1] / units::kArcsecToRad);
   EXPECT_LT(flip_ends[1], 25 * 60.0);
-  for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) EXPECT_LE(std::abs(err_after_second[i]), 0.5 * kArcsec);
+  for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) EXPECT_LE(std::abs(err_after_second[i]), 0.5 * units::kArcsecToRad);
 }
 
 // Target 6: paper Figs 12–13 — navigation re-run with the final calibration.

@@ -10,6 +10,7 @@
 
 #include "rotation/kinematics.hpp"
 #include "support/run_support.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -26,8 +27,8 @@ TEST(FreeInertial, IdealSensorsStayExactForAnHour) {
     max_ph = std::max(max_ph, horizontal_position_error(e.nav.position, e.truth.position).norm());
   });
   std::printf("[measured] ideal 1 h: max attitude error %.5f arcsec, max horizontal velocity error %.4f mm/s, "
-              "max horizontal position error %.4f m\n", max_att / kArcsec, max_vh * 1e3, max_ph);
-  EXPECT_LT(max_att, 0.1 * kArcsec);
+              "max horizontal position error %.4f m\n", max_att / units::kArcsecToRad, max_vh * 1e3, max_ph);
+  EXPECT_LT(max_att, 0.1 * units::kArcsecToRad);
   EXPECT_LT(max_vh, 1e-3);
   EXPECT_LT(max_ph, 1.0);
 }
@@ -36,12 +37,12 @@ TEST(FreeInertial, IdealSensorsStayExactForAnHour) {
 double max_azimuth_error_deg(const std::string& scenario) {
   config::Scenario s = load_shipped(scenario);
   make_ideal(s);
-  s.sim.truth.gyro_bias.setConstant(0.03 * kDegPerHour);
+  s.sim.truth.gyro_bias.setConstant(0.03 * units::kDegPerHourToRadPerS);
   double max_u = 0.0;
   run_free_ins(s, [&](const Epoch& e) {
     max_u = std::max(max_u, std::abs(nav::attitude_error(e.nav.q_s_n, e.truth.q_s_n).z()));
   });
-  return max_u / kDeg;
+  return max_u / units::kDegToRad;
 }
 
 TEST(FreeInertial, XFlipsCancelTheVerticalGyroDrift) {
@@ -60,13 +61,13 @@ TEST(FreeInertial, XFlipsCancelTheVerticalGyroDrift) {
 TEST(FreeInertial, InstallationResidualsMakeTheZDownFluctuation) {
   config::Scenario s = load_shipped("zhang2015");
   make_ideal(s);
-  const double dbx = 25.0 * kArcsec, dby = 10.0 * kArcsec;
+  const double dbx = 25.0 * units::kArcsecToRad, dby = 10.0 * units::kArcsecToRad;
   s.sim.truth.install.beta_ax = dbx;
   s.sim.truth.install.beta_ay = dby;
   s.sim.duration_s = 2600.0;  // two Z-down phases
   const double g = std::abs(models::earth::gravity_n(s.sim.site.position.lat_rad, s.sim.site.position.height_m).z());
   s.prior.accel_bias = Eigen::Vector3d(dbx * g, -dby * g, 0.0);  // paper Eq 14
-  const double w_r = 6.0 * kDeg;
+  const double w_r = 6.0 * units::kDegToRad;
 
   // fit v = A sin θz + B cos θz + C t + D per one-way pass (Eq 21 with θz = ±ω_r t + θ0)
   double sum_down[4] = {0, 0, 0, 0}, max_up = 0.0;

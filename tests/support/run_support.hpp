@@ -12,16 +12,15 @@
 
 #include "config/scenario.hpp"
 #include "filter/calibration_filter.hpp"
+#include "models/geodesy.hpp"
 #include "models/simulator.hpp"
 #include "nav/alignment.hpp"
 #include "nav/navigator.hpp"
 #include "rotation/scheme.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 
-constexpr double kArcsec = std::numbers::pi / (180.0 * 3600.0);
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
 
 inline config::Scenario load_shipped(const std::string& name) {
   return config::load_scenario(std::string(RINS_SOURCE_DIR) + "/config/" + name + ".yaml");
@@ -63,9 +62,7 @@ inline void run_free_ins(const config::Scenario& s, const std::function<void(con
 
 /// Horizontal position error (m, E and N) of a computed position against the truth.
 inline Eigen::Vector2d horizontal_position_error(const models::Geodetic& p, const models::Geodetic& t) {
-  const double rm = models::earth::radius_meridian(t.lat_rad) + t.height_m;
-  const double rn = models::earth::radius_transverse(t.lat_rad) + t.height_m;
-  return {(p.lon_rad - t.lon_rad) * rn * std::cos(t.lat_rad), (p.lat_rad - t.lat_rad) * rm};
+  return models::position_difference_enu(p, t).head<2>();
 }
 
 /// Least squares y ≈ X c for small dense problems.

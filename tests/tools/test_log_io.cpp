@@ -16,6 +16,7 @@
 #include "nav/alignment.hpp"
 #include "tools/log_io.hpp"
 #include "tools/pipeline.hpp"
+#include "models/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace rins;
@@ -25,7 +26,6 @@ using rins::tools::LogError;
 namespace {
 
 constexpr const char* kHeader = "t,dtheta_x,dtheta_y,dtheta_z,dvel_x,dvel_y,dvel_z,enc_x,enc_z";
-constexpr double kArcsec = std::numbers::pi / 180.0 / 3600.0;
 
 /// A fresh directory for the running test.
 fs::path test_dir() {
@@ -249,12 +249,12 @@ TEST(Truth, RoundTrip) {
 TEST(Nav, PositionOffsetIsInverseOfDifference) {
   const models::Geodetic ref{0.6977, 2.0305, 50.0};
   const Eigen::Vector3d d(12.5, -7.25, 3.0);
-  const Eigen::Vector3d back = tools::position_difference_enu(tools::offset_position(ref, d), ref);
+  const Eigen::Vector3d back = models::position_difference_enu(models::offset_position(ref, d), ref);
   EXPECT_LT((back - d).norm(), 1e-9);
   // one arc second of latitude is about 30.8 m
   models::Geodetic p = ref;
-  p.lat_rad += kArcsec;
-  EXPECT_NEAR(tools::position_difference_enu(p, ref).y(), 30.85, 0.05);
+  p.lat_rad += units::kArcsecToRad;
+  EXPECT_NEAR(models::position_difference_enu(p, ref).y(), 30.85, 0.05);
 }
 
 TEST(Nav, WriterAddsErrorColumns) {
@@ -264,10 +264,10 @@ TEST(Nav, WriterAddsErrorColumns) {
   truth.position = {0.6977, 2.0305, 50.0};
   nav::NavState state;
   state.t = 1.5;
-  const Eigen::Vector3d phi(10 * kArcsec, -20 * kArcsec, 30 * kArcsec);
+  const Eigen::Vector3d phi(10 * units::kArcsecToRad, -20 * units::kArcsecToRad, 30 * units::kArcsecToRad);
   state.q_s_n = nav::perturb_attitude(truth.q_s_n, phi);
   state.v_n = {0.01, -0.02, 0.003};
-  state.position = tools::offset_position(truth.position, {1.0, -2.0, 0.5});
+  state.position = models::offset_position(truth.position, {1.0, -2.0, 0.5});
   const std::string path = (test_dir() / "nav.csv").string();
   {
     tools::NavWriter w(path, /*with_errors=*/true);

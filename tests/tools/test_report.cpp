@@ -1,4 +1,4 @@
-// filter/report: the calibration table, the paper's polar form of the lever arms and its σ.
+// filter/offline/report: the calibration table, the paper's polar form of the lever arms and its σ.
 
 #include <gtest/gtest.h>
 
@@ -8,15 +8,14 @@
 
 #include <Eigen/Cholesky>
 
-#include "filter/report.hpp"
+#include "filter/offline/report.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
 
 using filter::LeverArm;
 using L = filter::DefaultLayout;
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
 
 TEST(Report, PolarFormMatchesPaperEq20Definitions) {
   const Eigen::Vector2d ry(0.015, -0.010);  // (r_y·e_y, r_y·e_z), the shipped scenario's y accelerometer
@@ -80,27 +79,27 @@ TEST(Report, AngleSigmaIsCappedWhereTheArmIsUnknown) {
 
 TEST(Report, TableRowsUnitsAndTruth) {
   models::ImuParameters prior, cal, truth;
-  prior.install.beta_ax = 20.0 * kArcsec;
-  prior.install.beta_ay = -40.0 * kArcsec;
+  prior.install.beta_ax = 20.0 * units::kArcsecToRad;
+  prior.install.beta_ay = -40.0 * units::kArcsecToRad;
   prior.lever_arm[1] = Eigen::Vector3d(0, 0.001, 0.0);
   cal = prior;
-  cal.install.beta_ax += -5.0 * kArcsec;
-  cal.install.beta_ay += 12.0 * kArcsec;
+  cal.install.beta_ax += -5.0 * units::kArcsecToRad;
+  cal.install.beta_ay += 12.0 * units::kArcsecToRad;
   cal.lever_arm[1] += Eigen::Vector3d(0.0, 0.015, -0.010);
   cal.lever_arm[2] = Eigen::Vector3d(0.0, -0.012, 0.022);
-  cal.gyro_bias = Eigen::Vector3d(0.03, -0.03, 0.01) * kDeg / 3600.0;
+  cal.gyro_bias = Eigen::Vector3d(0.03, -0.03, 0.01) * units::kDegToRad / 3600.0;
   cal.accel_bias = Eigen::Vector3d(50, -50, 20) * 9.80665e-6;
   truth = cal;
-  truth.install.beta_ax += 0.5 * kArcsec;
+  truth.install.beta_ax += 0.5 * units::kArcsecToRad;
 
   filter::Estimate e;
   e.calibration = cal;
   e.error_state.setZero();
   filter::Matrix P = filter::Matrix::Identity() * 1e-10;
-  P.diagonal().segment<2>(L::dbeta.idx).setConstant(std::pow(0.25 * kArcsec, 2));
+  P.diagonal().segment<2>(L::dbeta.idx).setConstant(std::pow(0.25 * units::kArcsecToRad, 2));
   e.sigma = P.diagonal().cwiseSqrt();
 
-  filter::CalibrationTruth t{truth, Eigen::Vector3d(0.02, 0.0, 0.0) * kDeg / 3600.0, std::nullopt};
+  filter::CalibrationTruth t{truth, Eigen::Vector3d(0.02, 0.0, 0.0) * units::kDegToRad / 3600.0, std::nullopt};
   const auto rows = filter::calibration_table(e, P, prior, t);
   const char* names[] = {"dbeta_ax",     "dbeta_ay",     "lever_y_y",    "lever_y_z",    "lever_z_y",
                          "lever_z_z",    "R_ay",         "theta_ay",     "R_az",         "theta_az",
@@ -123,7 +122,7 @@ TEST(Report, TableRowsUnitsAndTruth) {
   EXPECT_NEAR(rows[6].estimate, std::hypot(15.0, 10.0), 1e-9);
   EXPECT_EQ(rows[7].unit, "deg");
   EXPECT_TRUE(rows[7].angle);
-  EXPECT_NEAR(rows[7].estimate, std::atan2(-15.0, -10.0) / kDeg, 1e-9);
+  EXPECT_NEAR(rows[7].estimate, std::atan2(-15.0, -10.0) / units::kDegToRad, 1e-9);
   EXPECT_NEAR(rows[8].estimate, std::hypot(12.0, 22.0), 1e-9);
   EXPECT_EQ(rows[10].unit, "deg/h");
   EXPECT_NEAR(rows[10].estimate, 0.03, 1e-12);
@@ -148,10 +147,10 @@ TEST(Report, OpenLoopErrorStateCountsInTheEstimate) {
   filter::Estimate e;
   e.calibration = prior;
   e.error_state.setZero();
-  e.error_state[L::dbeta.idx + 1] = 3.0 * kArcsec;
+  e.error_state[L::dbeta.idx + 1] = 3.0 * units::kArcsecToRad;
   e.error_state[L::lever_z.idx] = 0.004;
   const filter::CalibrationVector r = filter::estimated_residual(e, prior);
-  EXPECT_NEAR(r[L::dbeta.idx + 1 - L::kNav], 3.0 * kArcsec, 1e-18);
+  EXPECT_NEAR(r[L::dbeta.idx + 1 - L::kNav], 3.0 * units::kArcsecToRad, 1e-18);
   EXPECT_NEAR(r[L::lever_z.idx - L::kNav], 0.004, 1e-18);
 }
 

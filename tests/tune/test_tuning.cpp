@@ -1,4 +1,4 @@
-// The objective of the tuner (filter/tuning.hpp): the innovation log-likelihood prefers the true
+// The objective of the tuner (filter/analysis/tuning.hpp): the innovation log-likelihood prefers the true
 // white-noise densities, the ZUPT noise has no truth on a still base, the options are checked.
 
 #include <gtest/gtest.h>

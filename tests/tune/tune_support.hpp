@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "filter/tuning.hpp"
+#include "filter/analysis/tuning.hpp"
 #include "support/run_support.hpp"
 
 namespace rins::test {

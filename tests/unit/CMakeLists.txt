@@ -1,9 +1,7 @@
 rins_add_test(test_rotation test_rotation.cpp)
 rins_add_test(test_simulator test_simulator.cpp)
-foreach(t test_rotation test_simulator)
-  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-endforeach()
 rins_add_test(test_error_model test_error_model.cpp)
-target_include_directories(test_error_model PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 rins_add_test(test_no_allocation test_no_allocation.cpp)
-target_include_directories(test_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+# Eigen's run-time heap guard, in this test's own code only (the libraries are built without it;
+# the test counts every malloc of the process instead).
+target_compile_definitions(test_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)

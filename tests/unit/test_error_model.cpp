@@ -47,6 +47,7 @@
 #include "models/earth.hpp"
 #include "models/imu_model.hpp"
 #include "rotation/kinematics.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -59,8 +60,6 @@ using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using rotation::skew;
 
-constexpr double kArcsec = std::numbers::pi / (180.0 * 3600.0);
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kStates = 20;
 
@@ -250,20 +249,20 @@ class StateSampler {
   /// installation angles tens of arcsec, every lever arm 1–3 cm.
   Truth truth(bool ideal_installation = false) {
     Truth t;
-    t.pos.lat_rad = signed_uniform(20.0, 60.0) * kDeg;
-    t.pos.lon_rad = uniform(-180.0, 180.0) * kDeg;
+    t.pos.lat_rad = signed_uniform(20.0, 60.0) * units::kDegToRad;
+    t.pos.lon_rad = uniform(-180.0, 180.0) * units::kDegToRad;
     t.pos.height_m = uniform(0.0, 1000.0);
     t.C_s_n = rotation::rotvec_to_matrix(vector(0.0, std::numbers::pi));
     t.v_n = vector(1.0, 5.0);
     t.w_is_s = vector(0.2, 0.8);
     t.dw_is_s = vector(0.2, 0.8);
     t.f_s = t.C_s_n.transpose() * -models::earth::gravity_n(t.pos.lat_rad, t.pos.height_m) + vector(0.05, 0.15);
-    t.imu.gyro_bias = vector(0.005, 0.05) * kDeg / 3600.0;
+    t.imu.gyro_bias = vector(0.005, 0.05) * units::kDegToRad / 3600.0;
     t.imu.accel_bias = vector(1e-4, 1e-3);
     if (!ideal_installation) {
       models::InstallationAngles& a = t.imu.install;
       for (double* angle : {&a.beta_ax, &a.beta_ay, &a.alpha_ax, &a.alpha_ay, &a.delta_azx, &a.delta_azy})
-        *angle = signed_uniform(10.0, 60.0) * kArcsec;
+        *angle = signed_uniform(10.0, 60.0) * units::kArcsecToRad;
       for (Vector3d& r : t.imu.lever_arm) r = vector(0.01, 0.03);
     }
     return t;
@@ -406,7 +405,7 @@ TEST(ErrorModel, NonlinearModelIsAtRestAtZeroError) {
 
 TEST(ErrorModel, RadiiRatesMatchTheEarthModel) {
   for (double lat_deg : {-55.0, -20.0, 10.0, 34.0, 60.0}) {
-    const double lat = lat_deg * kDeg, dl = 1e-4;
+    const double lat = lat_deg * units::kDegToRad, dl = 1e-4;
     const RadiiRates r = radii_rates(lat);
     const double drm = (models::earth::radius_meridian(lat + dl) - models::earth::radius_meridian(lat - dl)) / (2 * dl);
     const double drn = (models::earth::radius_transverse(lat + dl) - models::earth::radius_transverse(lat - dl)) / (2 * dl);
@@ -494,7 +493,7 @@ filter::RotatingBlocks simpson_of_F(const Trajectory& tr, const models::earth::L
 
 TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
   StateSampler sampler(3);
-  const models::earth::Local e = models::earth::local(34.0 * kDeg, 50.0);
+  const models::earth::Local e = models::earth::local(34.0 * units::kDegToRad, 50.0);
   const Vector3d v = Vector3d::Zero();
   const Trajectory tr{rotation::rotvec_to_matrix(sampler.vector(0.5, 3.0)), sampler.vector(1.0, 1.0),
                       sampler.vector(0.05, 0.05), 0.5, 0.4, e.g_n};
@@ -579,10 +578,10 @@ TEST(ErrorModel, ZuptMeasurementJacobianSelectsTheVelocityError) {
 // z = p̂ − p_site in ENU metres (exact local Cartesian at the site = the true position)
 TEST(ErrorModel, KnownPositionMeasurementJacobianSelectsThePositionError) {
   const auto z = [](const Truth& t, const StateVec& dx) -> Meas {
-    const GeographicLib::LocalCartesian site(t.pos.lat_rad / kDeg, t.pos.lon_rad / kDeg, t.pos.height_m);
+    const GeographicLib::LocalCartesian site(t.pos.lat_rad / units::kDegToRad, t.pos.lon_rad / units::kDegToRad, t.pos.height_m);
     const models::Geodetic p = nominal_nav(t, dx).pos;
     Meas enu;
-    site.Forward(p.lat_rad / kDeg, p.lon_rad / kDeg, p.height_m, enu.x(), enu.y(), enu.z());
+    site.Forward(p.lat_rad / units::kDegToRad, p.lon_rad / units::kDegToRad, p.height_m, enu.x(), enu.y(), enu.z());
     return enu;
   };
   // LocalCartesian works through geocentric coordinates: rounding ~ ε·R_earth per evaluation

@@ -1,6 +1,8 @@
-// The streaming calibration filter allocates nothing per sample: checked with Eigen's
-// EIGEN_RUNTIME_NO_MALLOC guard (every rins library is built with it) and by counting every
-// call of the global operator new while samples are pushed.
+// The streaming calibration filter allocates nothing per sample: every call of malloc, calloc,
+// realloc and aligned_alloc in the process is counted while samples are pushed (this executable
+// interposes glibc's allocator, so Eigen's own malloc and operator new inside the rins libraries
+// are seen too, without building the libraries with EIGEN_RUNTIME_NO_MALLOC); this file's own
+// Eigen code is also guarded by EIGEN_RUNTIME_NO_MALLOC (set on this test target only).
 
 #include <gtest/gtest.h>
 
@@ -15,13 +17,35 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+// glibc's own entry points, which the interposed functions below forward to.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+
+void* malloc(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* calloc(std::size_t n, std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  *out = __libc_memalign(alignment, n);
+  return *out ? 0 : 12;  // ENOMEM
+}
+}
 
 namespace rins::test {
 namespace {
@@ -31,6 +55,11 @@ TEST(NoAllocation, TheCounterSeesAllocations) {
   std::vector<double>* v = new std::vector<double>(100);
   EXPECT_GE(g_allocations.load() - before, 2);
   delete v;
+  // Eigen's heap path (plain malloc inside Eigen's aligned allocator) is counted as well.
+  const long before_eigen = g_allocations.load();
+  Eigen::MatrixXd m = Eigen::MatrixXd::Identity(40, 40);
+  EXPECT_GE(g_allocations.load() - before_eigen, 1);
+  EXPECT_EQ(m.trace(), 40.0);
 }
 
 TEST(NoAllocation, PushAllocatesNothing) {

@@ -10,25 +10,25 @@
 #include "rotation/encoder.hpp"
 #include "rotation/kinematics.hpp"
 #include "rotation/scheme.hpp"
+#include "models/units.hpp"
 
 namespace rins::rotation {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Scheme two_axis_scheme() {
   Scheme s;
   s.name = "test";
   s.start_dwell_s = 2.0;
-  s.segments = {{Axis::Z, 360 * kDeg, 6 * kDeg, 6 * kDeg, 1.0},
-                {Axis::Z, -360 * kDeg, 6 * kDeg, 6 * kDeg, 1.0},
-                {Axis::X, 180 * kDeg, 30 * kDeg, 30 * kDeg, 3.0},
-                {Axis::Z, 10 * kDeg, 30 * kDeg, 10 * kDeg, 0.5}};  // triangular: never reaches 30°/s
+  s.segments = {{Axis::Z, 360 * units::kDegToRad, 6 * units::kDegToRad, 6 * units::kDegToRad, 1.0},
+                {Axis::Z, -360 * units::kDegToRad, 6 * units::kDegToRad, 6 * units::kDegToRad, 1.0},
+                {Axis::X, 180 * units::kDegToRad, 30 * units::kDegToRad, 30 * units::kDegToRad, 3.0},
+                {Axis::Z, 10 * units::kDegToRad, 30 * units::kDegToRad, 10 * units::kDegToRad, 0.5}};  // triangular: never reaches 30°/s
   return s;
 }
 
 TEST(Trapezoid, ReachesItsAngleWithContinuousRate) {
-  const Trapezoid tr = Trapezoid::make(std::numbers::pi, 30 * kDeg, 30 * kDeg);
+  const Trapezoid tr = Trapezoid::make(std::numbers::pi, 30 * units::kDegToRad, 30 * units::kDegToRad);
   EXPECT_NEAR(tr.duration(), 7.0, 1e-12);  // 180° at 30°/s with 1 s ramps
   double a, w, al;
   tr.at(tr.duration(), a, w, al);
@@ -42,9 +42,9 @@ TEST(Trapezoid, ReachesItsAngleWithContinuousRate) {
     EXPECT_NEAR((ap - am) / 2e-6, w, 1e-8);
     EXPECT_NEAR((wp - wm) / 2e-6, al, 1e-6);
   }
-  const Trapezoid tri = Trapezoid::make(10 * kDeg, 30 * kDeg, 10 * kDeg);
+  const Trapezoid tri = Trapezoid::make(10 * units::kDegToRad, 30 * units::kDegToRad, 10 * units::kDegToRad);
   EXPECT_EQ(tri.t_cruise, 0.0);
-  EXPECT_NEAR(tri.peak_rate, std::sqrt(10 * kDeg * 10 * kDeg), 1e-15);
+  EXPECT_NEAR(tri.peak_rate, std::sqrt(10 * units::kDegToRad * 10 * units::kDegToRad), 1e-15);
 }
 
 TEST(Profile, AnglesAccumulateAndRepeat) {
@@ -54,7 +54,7 @@ TEST(Profile, AnglesAccumulateAndRepeat) {
   EXPECT_EQ(p.moves().size(), 8u);
   const GimbalState end = p.at(1e4 - 1.0);
   EXPECT_NEAR(end.theta_x, 2 * std::numbers::pi, 1e-12);
-  EXPECT_NEAR(end.theta_z, 20 * kDeg, 1e-12);
+  EXPECT_NEAR(end.theta_z, 20 * units::kDegToRad, 1e-12);
   EXPECT_EQ(end.rate_x, 0.0);
   EXPECT_FALSE(p.moving(1.0, Axis::Z));
   EXPECT_TRUE(p.moving(2.5, Axis::Z));

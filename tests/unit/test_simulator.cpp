@@ -14,6 +14,7 @@
 #include "models/simulator.hpp"
 #include "rotation/kinematics.hpp"
 #include "support/run_support.hpp"
+#include "models/units.hpp"
 
 namespace rins::test {
 namespace {
@@ -68,7 +69,7 @@ double accelerometer_by_differentiation(const models::Simulator& sim, int i, dou
   const auto& p0 = cfg.site.position;
   const Eigen::Matrix3d C_n_e = C_n_to_e(p0.lat_rad, p0.lon_rad);
   double X, Y, Z;
-  GeographicLib::Geocentric::WGS84().Forward(p0.lat_rad / kDeg, p0.lon_rad / kDeg, p0.height_m, X, Y, Z);
+  GeographicLib::Geocentric::WGS84().Forward(p0.lat_rad / units::kDegToRad, p0.lon_rad / units::kDegToRad, p0.height_m, X, Y, Z);
   const Eigen::Vector3d R_e(X, Y, Z);
   const Eigen::Vector3d& r = cfg.truth.lever_arm[static_cast<std::size_t>(i)];
   // inertial position = R_z(Wt) R_e (differentiated analytically) + the small part relative to
@@ -144,8 +145,8 @@ TEST(Simulator, QuadratureIsConverged) {
 TEST(Simulator, NoiseHasTheConfiguredDensity) {
   models::SimulatorConfig cfg = paper_config(2000.0);
   cfg.scheme.segments.clear();  // IMU at rest
-  cfg.noise.gyro_arw = 0.002 * kDeg / 60.0;
-  cfg.noise.accel_vrw = 8e-6 * models::earth::g0;
+  cfg.noise.gyro_arw = 0.002 * units::kDegToRad / 60.0;
+  cfg.noise.accel_vrw = 8.0 * units::kMicroGToMPerS2;
   models::Simulator sim(cfg);
   models::ImuSample s;
   models::TruthState tr;

@@ -20,7 +20,8 @@
 
 #include "filter/calibration_filter.hpp"
 #include "models/imu_model.hpp"
-#include "models/simulator.hpp"
+#include "models/geodesy.hpp"
+#include "models/imu_sample.hpp"
 #include "nav/strapdown.hpp"
 
 namespace rins::filter {

@@ -24,7 +24,8 @@
 #include "filter/calibration_filter.hpp"
 #include "filter/propagation.hpp"
 #include "models/imu_model.hpp"
-#include "models/simulator.hpp"
+#include "models/geodesy.hpp"
+#include "models/imu_sample.hpp"
 #include "nav/strapdown.hpp"
 
 namespace rins::filter {

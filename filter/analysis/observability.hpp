@@ -15,7 +15,7 @@
 #include <array>
 #include <string_view>
 
-#include "filter/consistency.hpp"
+#include "filter/analysis/consistency.hpp"
 
 namespace rins::filter {
 

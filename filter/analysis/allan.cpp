@@ -1,4 +1,4 @@
-#include "filter/allan.hpp"
+#include "filter/analysis/allan.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "filter/tuning.hpp"
+#include "filter/analysis/tuning.hpp"
 
 #include <nlopt.hpp>
 

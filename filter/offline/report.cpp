@@ -1,21 +1,17 @@
-#include "filter/report.hpp"
+#include "filter/offline/report.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "models/earth.hpp"
+#include "models/units.hpp"
 
 namespace rins::filter {
 namespace {
 
 using L = DefaultLayout;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kArcsec = kDeg / 3600.0;
-constexpr double kDegPerHour = kDeg / 3600.0;
-constexpr double kMicroG = models::earth::g0 * 1e-6;
-constexpr double kMm = 1e-3;
 constexpr double kSigmaUniformAngle = std::numbers::pi / std::numbers::sqrt3;  // σ of an angle uniform on the circle
 
 /// Index of a calibration block inside CalibrationVector.
@@ -97,28 +93,28 @@ std::vector<CalibrationRow> calibration_table(const Estimate& estimate, const Ma
     rows.push_back({std::move(name), unit, tru ? std::optional<double>((*tru)[k] / scale) : std::nullopt,
                     est[k] / scale, sigma[k] / scale, false});
   };
-  add("dbeta_ax", "arcsec", cal<L::dbeta>(0), kArcsec);
-  add("dbeta_ay", "arcsec", cal<L::dbeta>(1), kArcsec);
-  add("lever_y_y", "mm", cal<L::lever_y>(0), kMm);
-  add("lever_y_z", "mm", cal<L::lever_y>(1), kMm);
-  add("lever_z_y", "mm", cal<L::lever_z>(0), kMm);
-  add("lever_z_z", "mm", cal<L::lever_z>(1), kMm);
+  add("dbeta_ax", "arcsec", cal<L::dbeta>(0), units::kArcsecToRad);
+  add("dbeta_ay", "arcsec", cal<L::dbeta>(1), units::kArcsecToRad);
+  add("lever_y_y", "mm", cal<L::lever_y>(0), units::kMmToM);
+  add("lever_y_z", "mm", cal<L::lever_y>(1), units::kMmToM);
+  add("lever_z_y", "mm", cal<L::lever_z>(0), units::kMmToM);
+  add("lever_z_z", "mm", cal<L::lever_z>(1), units::kMmToM);
 
   const auto add_polar = [&](LeverArm which, const char* suffix, const Eigen::Matrix2d& cov, int k) {
     const PolarLeverArm e = to_polar(which, est.segment<2>(k), cov);
     std::optional<PolarLeverArm> t;
     if (tru) t = to_polar(which, tru->segment<2>(k));
-    rows.push_back({std::string("R_") + suffix, "mm", t ? std::optional<double>(t->R / kMm) : std::nullopt, e.R / kMm,
-                    e.sigma_R / kMm, false});
-    rows.push_back({std::string("theta_") + suffix, "deg", t ? std::optional<double>(t->theta / kDeg) : std::nullopt,
-                    e.theta / kDeg, e.sigma_theta / kDeg, true});
+    rows.push_back({std::string("R_") + suffix, "mm", t ? std::optional<double>(t->R / units::kMmToM) : std::nullopt, e.R / units::kMmToM,
+                    e.sigma_R / units::kMmToM, false});
+    rows.push_back({std::string("theta_") + suffix, "deg", t ? std::optional<double>(t->theta / units::kDegToRad) : std::nullopt,
+                    e.theta / units::kDegToRad, e.sigma_theta / units::kDegToRad, true});
   };
   add_polar(LeverArm::Y, "ay", blk<L::lever_y, L::lever_y>(P), cal<L::lever_y>());
   add_polar(LeverArm::Z, "az", blk<L::lever_z, L::lever_z>(P), cal<L::lever_z>());
 
   constexpr const char* kXyz[] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) add(std::string("gyro_drift_") + kXyz[i], "deg/h", cal<L::gyro_bias>(i), kDegPerHour);
-  for (int i = 0; i < 3; ++i) add(std::string("accel_bias_") + kXyz[i], "ug", cal<L::accel_bias>(i), kMicroG);
+  for (int i = 0; i < 3; ++i) add(std::string("gyro_drift_") + kXyz[i], "deg/h", cal<L::gyro_bias>(i), units::kDegPerHourToRadPerS);
+  for (int i = 0; i < 3; ++i) add(std::string("accel_bias_") + kXyz[i], "ug", cal<L::accel_bias>(i), units::kMicroGToMPerS2);
   return rows;
 }
 

@@ -1,4 +1,4 @@
-#include "filter/observability.hpp"
+#include "filter/analysis/observability.hpp"
 
 #include <cmath>
 

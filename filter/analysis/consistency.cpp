@@ -1,4 +1,4 @@
-#include "filter/consistency.hpp"
+#include "filter/analysis/consistency.hpp"
 
 #include <Eigen/Cholesky>
 #include <atomic>
@@ -143,15 +143,6 @@ std::array<double, kNeesChecks> all_nees(const Vector& e, const Matrix& P) {
   return out;
 }
 
-models::Geodetic offset(models::Geodetic p, const Eigen::Vector3d& d_enu) {
-  const double rm = models::earth::radius_meridian(p.lat_rad) + p.height_m;
-  const double rn = models::earth::radius_transverse(p.lat_rad) + p.height_m;
-  p.lon_rad += d_enu.x() / (rn * std::cos(p.lat_rad));
-  p.lat_rad += d_enu.y() / rm;
-  p.height_m += d_enu.z();
-  return p;
-}
-
 /// The filter's error state against the truth (see the header for the convention).
 Vector error_state(const CalibrationFilter& f, const models::TruthState& truth,
                    const models::ImuParameters& truth_par) {
@@ -161,11 +152,7 @@ Vector error_state(const CalibrationFilter& f, const models::TruthState& truth,
   Vector e;
   seg<L::att>(e) = nav::attitude_error(x.q_s_n, truth.q_s_n);
   seg<L::vel>(e) = x.v_n - truth.v_n;
-  const models::Geodetic& p = truth.position;
-  const double rm = models::earth::radius_meridian(p.lat_rad) + p.height_m;
-  const double rn = models::earth::radius_transverse(p.lat_rad) + p.height_m;
-  seg<L::pos>(e) = Eigen::Vector3d((x.position.lon_rad - p.lon_rad) * rn * std::cos(p.lat_rad),
-                                   (x.position.lat_rad - p.lat_rad) * rm, x.position.height_m - p.height_m);
+  seg<L::pos>(e) = models::position_difference_enu(x.position, truth.position);
   seg<L::gyro_bias>(e) = truth.gyro_bias_s - c.gyro_bias;
   seg<L::accel_bias>(e) = truth.accel_bias_s - c.accel_bias;
   seg<L::dbeta>(e) =
@@ -223,7 +210,7 @@ RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, st
   x0.t = sim.initial_sample().t;
   x0.q_s_n = nav::perturb_attitude(sim.initial_truth().q_s_n, d.attitude_error);
   x0.v_n = sim.initial_truth().v_n + d.velocity_error;
-  x0.position = offset(sim.initial_truth().position, d.position_error);
+  x0.position = models::offset_position(sim.initial_truth().position, d.position_error);
   CalibrationFilter f(setup.filter, x0, sim.initial_sample(), setup.prior, setup.sim.site.position);
 
   RunTrace tr;

@@ -1,4 +1,4 @@
-#include "filter/smoother.hpp"
+#include "filter/offline/smoother.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Sparse>

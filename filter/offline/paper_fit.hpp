@@ -67,8 +67,9 @@
 
 #include <Eigen/Core>
 
-#include "filter/report.hpp"
-#include "models/simulator.hpp"
+#include "filter/offline/report.hpp"
+#include "models/geodesy.hpp"
+#include "models/imu_sample.hpp"
 #include "nav/navigator.hpp"
 #include "rotation/scheme.hpp"
 

@@ -1,4 +1,4 @@
-#include "filter/paper_fit.hpp"
+#include "filter/offline/paper_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 
 #include "models/earth.hpp"
+#include "models/units.hpp"
 #include "rotation/encoder.hpp"
 #include "rotation/kinematics.hpp"
 
@@ -79,7 +80,6 @@ models::ImuParameters FitResult::corrected(const models::ImuParameters& prior) c
 std::vector<CalibrationRow> fit_table(const FitResult& r, const models::ImuParameters& prior,
                                       const std::optional<CalibrationTruth>& truth) {
   using L = DefaultLayout;
-  constexpr double kMm = 1e-3, kDeg = std::numbers::pi / 180.0, kArcsec = kDeg / 3600.0;
   std::optional<CalibrationVector> tru;
   if (truth) tru = true_residual(*truth, prior);
   std::vector<CalibrationRow> rows;
@@ -90,20 +90,20 @@ std::vector<CalibrationRow> fit_table(const FitResult& r, const models::ImuParam
   };
   const auto true_at = [&](int i) { return tru ? std::optional<double>((*tru)[i - L::kNav]) : std::nullopt; };
   const auto name = [](int i) { return std::string(L::state_names[static_cast<std::size_t>(i)]); };
-  add(name(L::dbeta.idx), "arcsec", r.dbeta_ax, r.sigma_dbeta_ax, kArcsec, true_at(L::dbeta.idx));
-  add(name(L::dbeta.idx + 1), "arcsec", r.dbeta_ay, r.sigma_dbeta_ay, kArcsec, true_at(L::dbeta.idx + 1));
+  add(name(L::dbeta.idx), "arcsec", r.dbeta_ax, r.sigma_dbeta_ax, units::kArcsecToRad, true_at(L::dbeta.idx));
+  add(name(L::dbeta.idx + 1), "arcsec", r.dbeta_ay, r.sigma_dbeta_ay, units::kArcsecToRad, true_at(L::dbeta.idx + 1));
   for (int i = 0; i < 4; ++i)
-    add(name(L::lever_y.idx + i), "mm", r.lever[i], r.sigma_lever()[i], kMm, true_at(L::lever_y.idx + i));
+    add(name(L::lever_y.idx + i), "mm", r.lever[i], r.sigma_lever()[i], units::kMmToM, true_at(L::lever_y.idx + i));
   for (const LeverArm which : {LeverArm::Y, LeverArm::Z}) {
     const bool y = which == LeverArm::Y;
     const PolarLeverArm& e = y ? r.polar_y : r.polar_z;
     std::optional<PolarLeverArm> t;
     if (tru) t = to_polar(which, tru->segment<2>((y ? L::lever_y.idx : L::lever_z.idx) - L::kNav));
-    add(y ? "R_ay" : "R_az", "mm", e.R, e.sigma_R, kMm, t ? std::optional(t->R) : std::nullopt);
-    add(y ? "theta_ay" : "theta_az", "deg", e.theta, e.sigma_theta, kDeg, t ? std::optional(t->theta) : std::nullopt,
+    add(y ? "R_ay" : "R_az", "mm", e.R, e.sigma_R, units::kMmToM, t ? std::optional(t->R) : std::nullopt);
+    add(y ? "theta_ay" : "theta_az", "deg", e.theta, e.sigma_theta, units::kDegToRad, t ? std::optional(t->theta) : std::nullopt,
         true);
   }
-  add(name(L::accel_bias.idx + 2), "ug", r.bias_z, r.sigma_bias_z, models::earth::g0 * 1e-6,
+  add(name(L::accel_bias.idx + 2), "ug", r.bias_z, r.sigma_bias_z, units::kMicroGToMPerS2,
       true_at(L::accel_bias.idx + 2));
   return rows;
 }
