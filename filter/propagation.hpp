@@ -1,5 +1,5 @@
 #pragma once
-// Discrete error-state propagation (DESIGN.md §3.2), shared by the online filter and the
+// Discrete error-state propagation (docs/DESIGN.md §3.2), shared by the online filter and the
 // offline smoothers so that both use one linearization.
 //
 // Discretization: over a covariance step of length T the rotating blocks of F are integrated

@@ -1,5 +1,5 @@
 #pragma once
-// Error-state layouts (DESIGN.md §3.2): named blocks {idx, dof}, size derived, checked at
+// Error-state layouts (docs/DESIGN.md §3.2): named blocks {idx, dof}, size derived, checked at
 // compile time to be contiguous. No raw offsets anywhere else: code addresses a block through
 // seg<B>(x) and blk<B1, B2>(P).
 
@@ -16,7 +16,7 @@ struct Block {
   constexpr int end() const { return idx + dof; }
 };
 
-/// The default calibration layout of DESIGN §3.2, in this order. The navigation blocks come
+/// The default calibration layout of docs/DESIGN.md §3.2, in this order. The navigation blocks come
 /// first (kNav states), the calibration blocks after them.
 struct DefaultLayout {
   static constexpr Block att{0, 3};         ///< attitude error φ (E, N, U), rad

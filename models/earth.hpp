@@ -1,6 +1,6 @@
 #pragma once
 // Earth model (WGS84) on GeographicLib: normal gravity, radii of curvature, Earth and transport
-// rate. The navigation frame n is East-North-Up (DESIGN.md §1).
+// rate. The navigation frame n is East-North-Up (docs/DESIGN.md §1).
 
 #include <Eigen/Core>
 

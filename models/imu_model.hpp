@@ -1,7 +1,7 @@
 #pragma once
-// IMU error model (DESIGN.md §2.1). The same deterministic parameter set describes the truth of
-// the simulator and the "calibrated beforehand" prior that navigation compensates with; the
-// residuals (truth − prior) are what the filter estimates.
+// IMU error model (docs/DESIGN.md §2.1). The same deterministic parameter set describes the
+// truth of the simulator and the "calibrated beforehand" prior that navigation compensates with;
+// the residuals (truth − prior) are what the filter estimates.
 
 #include <array>
 
@@ -47,7 +47,7 @@ struct ImuNoise {
 };
 
 /// Output of accelerometer i for the specific force at O and the inertial rate of s
-/// (DESIGN §2.1): u_i · (f_O + ω̇ × r_i + ω × (ω × r_i)), without bias and noise.
+/// (docs/DESIGN.md §2.1): u_i · (f_O + ω̇ × r_i + ω × (ω × r_i)), without bias and noise.
 double accelerometer_output(const ImuParameters& p, const Eigen::Matrix3d& C_s_to_a, int i,
                             const Eigen::Vector3d& f_O_s, const Eigen::Vector3d& w_is_s,
                             const Eigen::Vector3d& dw_is_s);

@@ -30,7 +30,7 @@ void SensorCompensator::set_calibration(const models::ImuParameters& calibration
 }
 
 double SensorCompensator::lever_arm_increment(int i, const IntervalMotion& m, double dt) const {
-  // ∫ K(ω, ω̇) r dt = (ω_end − ω_start) × r + dt ω̄ × (ω̄ × r)   (DESIGN §2.1, paper Eq 20)
+  // ∫ K(ω, ω̇) r dt = (ω_end − ω_start) × r + dt ω̄ × (ω̄ × r)   (docs/DESIGN.md §2.1, paper Eq 20)
   const Eigen::Vector3d& r = cal_.lever_arm[static_cast<std::size_t>(i)];
   const Eigen::Vector3d dv = (m.w_end - m.w_start).cross(r) + dt * m.w_mean.cross(m.w_mean.cross(r));
   return C_s_a_.row(i).dot(dv);

@@ -1,5 +1,5 @@
 #pragma once
-// Sensor compensation (DESIGN.md §3.1): raw IMU increments corrected with the current
+// Sensor compensation (docs/DESIGN.md §3.1): raw IMU increments corrected with the current
 // calibration — gyro drift and scale/misalignment, accelerometer bias, installation matrix and
 // the lever arms (using ω and ω̇ of the IMU from the encoders) — so that the mechanization
 // integrates the specific force at the rotation centre O.

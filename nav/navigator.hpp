@@ -1,6 +1,6 @@
 #pragma once
 // The navigation pipeline for one IMU stream: encoder differentiation → sensor compensation →
-// strapdown. It takes raw samples one at a time (the log format of DESIGN.md §5).
+// strapdown. It takes raw samples one at a time (the log format of docs/DESIGN.md §5).
 
 #include "models/imu_sample.hpp"
 #include "nav/compensation.hpp"

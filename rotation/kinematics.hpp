@@ -1,5 +1,5 @@
 #pragma once
-// Gimbal kinematics (DESIGN.md §1): C_s^b = R_x(theta_x) R_z(theta_z), active rotations.
+// Gimbal kinematics (docs/DESIGN.md §1): C_s^b = R_x(theta_x) R_z(theta_z), active rotations.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -1,5 +1,5 @@
 #pragma once
-// Rotation schemes as data (DESIGN.md §2.2): a list of segments, each a trapezoidal-rate turn
+// Rotation schemes as data (docs/DESIGN.md §2.2): a list of segments, each a trapezoidal-rate turn
 // of one gimbal followed by a dwell, repeated. A Profile is the scheme laid out on a time axis;
 // it gives the exact encoder angles, rates and angular accelerations at any time.
 

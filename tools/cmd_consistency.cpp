@@ -1,4 +1,5 @@
-// rins consistency: Monte Carlo NEES/NIS consistency of the calibration filter (DESIGN.md §3.4).
+// rins consistency: Monte Carlo NEES/NIS consistency of the calibration filter
+// (docs/DESIGN.md §3.4).
 
 #include <algorithm>
 #include <cmath>

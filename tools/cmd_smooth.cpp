@@ -1,6 +1,6 @@
-// rins smooth: the iterated offline smoother (DESIGN.md §3.3; filter/offline/smoother.hpp) over a
-// simulation of the scenario (default) or a log — the best offline calibration, with the CHOLMOD
-// batch solver's figures per iteration.
+// rins smooth: the iterated offline smoother (docs/DESIGN.md §3.3; filter/offline/smoother.hpp)
+// over a simulation of the scenario (default) or a log — the best offline calibration, with the
+// CHOLMOD batch solver's figures per iteration.
 
 #include <cstdio>
 #include <iostream>

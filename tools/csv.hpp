@@ -1,5 +1,5 @@
 #pragma once
-// Plain numeric CSV files, the way every rins log is stored (DESIGN.md §5): one header line of
+// Plain numeric CSV files, the way every rins log is stored (docs/DESIGN.md §5): one header line of
 // column names, then rows of numbers, time `t` (s) in the first column, strictly increasing.
 // The reader streams (one row in memory) and rejects bad input with `<file>:<line>: <reason>`;
 // it never skips a row. The writer buffers and prints shortest round-trip decimals, so a value

@@ -1,6 +1,6 @@
 #pragma once
-// The files of a run (DESIGN.md §5), all CSV with one header line and SI units unless the column
-// name says otherwise:
+// The files of a run (docs/DESIGN.md §5), all CSV with one header line and SI units unless the
+// column name says otherwise:
 //
 // IMU log   t,dtheta_x,dtheta_y,dtheta_z,dvel_x,dvel_y,dvel_z,enc_x,enc_z[,extra...]
 //           s; angle (rad) and velocity (m/s) increments of the IMU in s over (t − dt, t];

@@ -1,4 +1,4 @@
-// rins: the command line of the estimation engine (DESIGN.md §6), git-style subcommands.
+// rins: the command line of the estimation engine (docs/DESIGN.md §6), git-style subcommands.
 
 #include "tools/commands.hpp"
 

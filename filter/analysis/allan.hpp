@@ -1,6 +1,6 @@
 #pragma once
 // Allan deviation of static inertial-sensor data (IEEE Std 952-1997 Annex C; NIST SP 1065 §5)
-// and the noise terms read off it (DESIGN.md §3.4: the starting point of the tuning). Pure
+// and the noise terms read off it (docs/DESIGN.md §3.4: the starting point of the tuning). Pure
 // computation on samples in memory; the unit of a curve is the unit of the rate given.
 //
 // Formulation: the phase x_k = τ0 Σ_{j<k} y_j (k = 0 … M for M rate samples y_j; for a

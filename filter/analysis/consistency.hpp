@@ -1,5 +1,5 @@
 #pragma once
-// Covariance consistency of the calibration filter by Monte Carlo (DESIGN.md §3.4): N seeded
+// Covariance consistency of the calibration filter by Monte Carlo (docs/DESIGN.md §3.4): N seeded
 // truth simulations of one scenario, each with its truth parameters and initial navigation
 // errors drawn from the filter's own initial covariance and with fresh sensor noise; per epoch
 // the average NEES of the whole state and of every block of the layout against two-sided

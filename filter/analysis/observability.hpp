@@ -1,6 +1,6 @@
 #pragma once
 // Observability of the calibration states under a rotation scheme, by covariance analysis
-// (DESIGN.md §3.4): the filter runs over a noise-free simulation of the scheme whose truth is
+// (docs/DESIGN.md §3.4): the filter runs over a noise-free simulation of the scheme whose truth is
 // the prior and whose navigation starts without error, so that its covariance evolves exactly
 // as the linearized model dictates (innovations are zero; the estimates do not move). The
 // degree of observability of state i is its covariance reduction σ_T/σ₀ (η = σ₀/σ_T) after

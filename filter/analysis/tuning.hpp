@@ -1,6 +1,6 @@
 #pragma once
-// Noise tuning (DESIGN.md §3.4): choose noise parameters of the calibration filter by maximizing
-// the innovation log-likelihood of a recorded run (prediction-error decomposition,
+// Noise tuning (docs/DESIGN.md §3.4): choose noise parameters of the calibration filter by
+// maximizing the innovation log-likelihood of a recorded run (prediction-error decomposition,
 // FilterStats::log_likelihood), optionally plus a Gaussian prior on the log-parameters (e.g.
 // centred on Allan-deviation values), with a derivative-free optimizer (NLopt) over the
 // natural logarithms of the chosen parameters, bounded to ± a few decades around the start.

@@ -1,5 +1,5 @@
 #pragma once
-// The calibration table of the online filter (DESIGN.md §3.2): the estimated residuals of the
+// The calibration table of the online filter (docs/DESIGN.md §3.2): the estimated residuals of the
 // calibration parameters (compensated value − prior value), their 1σ and, when known, their
 // truth (true value − prior value), in report units (arcsec, mm, deg, deg/h, µg). Units are
 // converted here, at the edge; nothing here reads or writes a file.

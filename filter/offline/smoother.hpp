@@ -1,5 +1,6 @@
 #pragma once
-// Offline counterparts of the online filter (DESIGN.md §3.3), on the filter's own linear model:
+// Offline counterparts of the online filter (docs/DESIGN.md §3.3), on the filter's own linear
+// model:
 //   - the run is recorded as the open-loop error-state model of the navigation with a fixed
 //     compensation: steps x_k = Φ_k x_{k−1} + w_k (filter/propagation.hpp) and the accepted
 //     ZUPTs z_k = H x_k + v_k, H selecting the velocity error;

@@ -1,9 +1,9 @@
-// filter/error_model: every block of the analytic continuous F (DESIGN.md §3.2) against the
+// filter/error_model: every block of the analytic continuous F (docs/DESIGN.md §3.2) against the
 // numerical Jacobian of an independent nonlinear model of the error dynamics, written here
 // from first principles; RotatingBlocks::accumulate against a quadrature of continuous_F; and
 // the ZUPT / known-position measurement models against their numerical Jacobians.
 //
-// The nonlinear model (conventions of the error state, DESIGN §3.2):
+// The nonlinear model (conventions of the error state, docs/DESIGN.md §3.2):
 //   truth    C = C_s^n, v (of O, ENU), (L, λ, h); calibration ε, ∇ (per accelerometer), the six
 //            installation angles, lever arms r_x, r_y, r_z (in s); instantaneous ω = ω_is^s,
 //            ω̇, f (specific force at O, in s); the true nav equations
