@@ -1,5 +1,5 @@
 #pragma once
-// The online calibration filter (DESIGN.md §3.2): a closed-loop error-state EKF on top of the
+// The online calibration filter (docs/DESIGN.md §3.2): a closed-loop error-state EKF on top of the
 // navigation pipeline of nav/, estimating the navigation errors together with the gyro drift,
 // the accelerometer bias, Δβ_ax, Δβ_ay and the lever arms of the y and z accelerometers about
 // X, from zero-velocity updates (ZUPT) of the rotation centre while the base stands still.
@@ -64,7 +64,7 @@ struct FilterConfig {
   bool feedback = true;               ///< closed loop: inject and reset after every update
   /// Damp the nominal's vertical channel on the site height (its loop enters F). Off online,
   /// where the ZUPTs aid the vertical channel; on for open-loop recordings, whose free vertical
-  /// channel would otherwise diverge by kilometres in an hour and leave the linear regime.
+  /// channel would otherwise diverge and leave the linear regime.
   bool damp_vertical = false;
   double vertical_loop_period_s = 100.0;
 };
@@ -166,16 +166,11 @@ class CalibrationFilter {
   std::string health_message_;
   NavRows scratch_;
   double t_last_;
-  // The compensated velocity of O carries (ω̂ − ω) × r of each accelerometer, ω̂ the gimbal rate
-  // extrapolated from the encoders to the sample (rotation/encoder.hpp): exact while the angular
-  // acceleration α is constant, off by about ¼ Δα dt for a sample after a jump Δα (a ramp of a
-  // turn starting or ending) — 0.15 mm/s for a 30°/s² flip at 20 Hz and a 25 mm arm, 150 times
-  // the shipped ZUPT σ — and the error model predicts the lever-arm effect with the same ω̂, so
-  // such a ZUPT also mis-scales the lever-arm estimate (with ZUPTs at every sample: lever-arm NEES
-  // 219 over 50 runs). The ZUPT of a sample where the estimated α of a gimbal changed by more than
-  // zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
-  // kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
-  // the same terms.
+  // The ZUPT skip rule (docs/DESIGN.md §3.2): the compensated velocity of O carries (ω̂ − ω) × r
+  // of each accelerometer, ω̂ the gimbal rate extrapolated from the encoders; it is exact while
+  // α is constant and off by about ¼ Δα dt just after a jump Δα, where the error model is off
+  // by the same. The ZUPT of a sample whose estimated α of a gimbal changed by more than
+  // zupt_skip_accel_jump since the previous sample is skipped. Figures: docs/VALIDATION.md.
   rotation::GimbalState gimbal_before_;  // the encoder estimates of the previous sample
 };
 

@@ -1,16 +1,17 @@
 #pragma once
-// Continuous error-state dynamics of the default layout (DESIGN.md §3.2), φ-angle form in ENU:
+// Continuous error-state dynamics of the default layout (docs/DESIGN.md §3.2), φ-angle form in ENU:
 //   φ̇  = −ω_in × φ + δω_in − C_s^n δε                                        (1)
 //   δv̇ = f^n × φ + C_s^n δf^s − (2ω_ie + ω_en) × δv − (2δω_ie + δω_en) × v + δg  (2)
 //   δṗ = δv (+ the terms of the metric of ENU metres when the base moves)       (3)
 //   δf^s = δ∇ + [Δβ_ax f_z, −Δβ_ay f_z, 0]ᵀ + [0, K_y· r_y, K_z· r_z]           (4)
-// with K(ω, ω̇) = [ω̇]× + [ω]×², K_y = (K_yy, K_yz), K_z = (K_zy, K_zz) (DESIGN §2.1, paper
-// Eq 20) — to first order in the small calibration quantities; the blocks below carry the exact
-// linearization through the compensation in force (Ĉ_a_s, Ĝ, f_z at each accelerometer's own
-// position, û_i K), which differs from (4) by terms of order Δβ·K r, i.e. below 1 µg — errors defined as computed − true for φ, δv, δp (C_computed = (I − [φ]×) C_true) and
-// true − compensated for the calibration states. The blocks are split into those that vary
-// with the IMU's rotation (integrated sample by sample between covariance steps, so a 30°/s
-// flip is not aliased by a 10 Hz covariance rate) and the slowly varying Earth/velocity blocks.
+// with K(ω, ω̇) = [ω̇]× + [ω]×², K_y = (K_yy, K_yz), K_z = (K_zy, K_zz) (docs/DESIGN.md §2.1,
+// paper Eq 20) — to first order in the small calibration quantities. The blocks below carry the
+// exact linearization through the compensation in force (Ĉ_a_s, Ĝ, f_z at each accelerometer's
+// own position, û_i K), which differs from (4) by terms of order Δβ·K r. Errors are computed −
+// true for φ, δv, δp (C_computed = (I − [φ]×) C_true) and true − compensated for the
+// calibration states. The blocks are split into those that vary with the IMU's rotation
+// (integrated sample by sample between covariance steps, so that the rotation within a step is
+// not aliased by the covariance rate) and the slowly varying Earth/velocity blocks.
 
 #include <array>
 

@@ -1,10 +1,9 @@
 #pragma once
-// Strapdown mechanization in ENU (DESIGN.md §3.1). Attitude q_s^n, velocity of O, geodetic
+// Strapdown mechanization in ENU (docs/DESIGN.md §3.1). Attitude q_s^n, velocity of O, geodetic
 // position; Earth and transport rate; gravity from GeographicLib. Increment algorithms: two-
 // sample coning, rotation + two-sample sculling and the third-order term of the attitude change
-// within an interval, so that a 30°/s flip sampled at 20 Hz (1.5° per sample) stays exact well
-// below a millimetre per second. Vertical channel: a second-order loop on a reference height
-// (the stationary base), or free.
+// within an interval (accuracy on the paper's flips: docs/VALIDATION.md, nav). Vertical channel:
+// a second-order loop on a reference height (the stationary base), or free.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -1,7 +1,8 @@
 #pragma once
 // What the `rins` subcommands share: scenario options and their resolution, progress on
 // stderr, and the mapping of failures to exit codes (0 ok, 1 runtime failure, 2 bad usage or
-// bad input; messages read `rins: error: <message>`).
+// bad input; a command may return its own status through Command::status, e.g. 3 of
+// `rins consistency`: the filter is inconsistent). Messages read `rins: error: <message>`.
 
 #include <CLI/CLI.hpp>
 #include <cstdint>

@@ -19,7 +19,7 @@
 //           nav::attitude_error), velocity error (m/s) and position error (m, ENU), all
 //           computed − true. First row = the initial state at t0.
 //
-// Readers stream (one row in memory: a 24 h log at 200 Hz has 17 M rows) and reject bad input
+// Readers stream (one row in memory, whatever the length of the log) and reject bad input
 // with LogError `<file>:<line>: <reason>` (see CsvReader for the checks); they never skip a row.
 // Writers print shortest round-trip decimals: what is read back is bit-identical.
 

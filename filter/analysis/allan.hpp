@@ -84,15 +84,14 @@ AllanCurve model_curve(const NoiseModel& model, const AllanCurve& like);
 /// The same as reading N at the −1/2 slope, the floor 0.664 B and K at the +1/2 slope where each
 /// dominates, without choosing the regions by hand. Known bias: for a first-order Gauss–Markov
 /// bias there is no floor; B then depends on the white noise and on the τ range, not only on the
-/// Gauss–Markov σ (at best B ≈ 0.6174/0.664 σ = 0.93 σ if the hump were the flat region; 0.15–0.22 σ
-/// in tests/allan), and varies from run to run by up to ±30 % (how the hump is shared between B
-/// and K): use fit_gauss_markov for such a process.
+/// Gauss–Markov σ, and varies from run to run (how the hump is shared between B and K): use
+/// fit_gauss_markov for such a process (figures: docs/VALIDATION.md).
 NoiseModel fit_ieee(const AllanCurve& curve);
 
 /// The classic reading of the floor: B = σ_min/0.664 at the first local minimum of the curve
 /// among its points with edf ≥ `min_edf` (at the last of them if the curve only falls). For a
 /// Gauss–Markov bias this minimum lies between the white noise and the hump, well below σ
-/// (0.4–0.5 σ in tests/allan), though it reproduces the exact curve's minimum to ~1 %.
+/// (figures: docs/VALIDATION.md).
 struct FloorReading {
   double tau_s = 0.0, adev = 0.0, B = 0.0;
 };

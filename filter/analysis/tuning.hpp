@@ -68,7 +68,7 @@ double log_likelihood(const TuningRun& run, FilterConfig cfg);
 /// Test data with a ZUPT noise that has a truth: adds a white base velocity u_k ~ N(0, σ² I)
 /// (ENU, m/s, independent at every sample) to the samples, i.e. dvel_k += C_n^s(t_k) (u_k − u_{k−1}),
 /// with C_s^n the true attitudes (`q_s_n[k]` of samples[k]; `q0_s_n` at the initial epoch). Its
-/// displacement (σ dt √N, about a millimetre in an hour) is neglected.
+/// displacement (σ dt √N after N samples) is neglected.
 void add_base_velocity_noise(std::vector<models::ImuSample>& samples, const std::vector<Eigen::Quaterniond>& q_s_n,
                              double sigma_m_s, std::uint64_t seed);
 
@@ -83,9 +83,8 @@ struct LogPrior {
 
 /// The search runs in two stages: a coarse one with the same step for every ln p, then, after
 /// probing the curvature of each ln p at the coarse optimum, a rescaled one whose steps and
-/// tolerances are the conditional σ of each ln p. The curvatures differ by orders of magnitude
-/// (the ZUPT noise and the VRW are fixed to a fraction of a percent by an hour of ZUPTs, a bias
-/// random walk only to a factor of a few), which stalls a search with one scale for all.
+/// tolerances are the conditional σ of each ln p. The curvatures of the parameters differ by
+/// orders of magnitude (docs/VALIDATION.md), which stalls a search with one scale for all.
 struct TuneOptions {
   std::vector<TuneParam> params = kDefaultTuneParams;
   TuneAlgorithm algorithm = TuneAlgorithm::bobyqa;

@@ -13,13 +13,11 @@
 //    integrals of cos θz and sin θz, which sin/cos(ω_r t) do not (∫ sin θz alternates humps).
 //    (b_x, b_y) is the period's equivalent horizontal accelerometer bias in s (Eq 14–16). The
 //    trend is cubic by default (`trend_order`; 1 is the paper's C t + D): the free-inertial
-//    Schuler motion bends visibly over a 10-minute period, and with order 1 the tilt it
-//    carries leaks into b (0.07″ of Δβ for a 5″ tilt; 20-seed RMS error 0.13″/0.11″ with order 1,
-//    0.08″/0.09″ with order 3 on config/zhang2015.yaml). L are the lever-arm regressors below,
-//    with the lever arms of the stage fit held fixed: the Z turns' centripetal term on the y
-//    accelerometer (−ω_z² r_y·e_y, 17 µg for the shipped arm) would otherwise enter b. The E and N
-//    fits each give (b_x, b_y); they are combined by inverse-covariance weighting (the paper's
-//    "averaging the x and y fits").
+//    Schuler motion bends over a period, and with a linear trend the tilt it carries leaks
+//    into b. L are the lever-arm regressors below, with the lever arms of the stage fit held
+//    fixed: the Z turns' centripetal term on the y accelerometer (−ω_z² r_y·e_y) would otherwise
+//    enter b. The E and N fits each give (b_x, b_y); they are combined by inverse-covariance
+//    weighting (the paper's "averaging the x and y fits").
 //  * Δβ from the difference of the equivalent biases (Eq 14–16): ∇' = b_U − b_D =
 //    [2Δβ_ax g, −2Δβ_ay g] at every Z-down period, b_U interpolated linearly in time between the
 //    Z-up periods around it (so a linear bias drift cancels), and the weighted mean over the
@@ -36,14 +34,14 @@
 //    the start and end, Eq 23's ramp in the middle). m = (b_U + b_D)/2 and d = (b_U − b_D)/2 are
 //    the horizontal biases of the neighbouring periods (the Δβ part follows f_z^s = g cos θx
 //    through the turn). b_z, the z accelerometer's equivalent bias, enters the horizontal
-//    velocity during an X turn exactly like the centripetal term of r_z·e_z (50 µg ≈ 1.8 mm at
-//    30°/s) and cannot be separated from it there; the paper's Eq 22–23 assume it calibrated.
+//    velocity during an X turn exactly like the centripetal term of r_z·e_z and cannot be
+//    separated from it there; the paper's Eq 22–23 assume it calibrated.
 //    It is taken from the rest periods' free vertical velocity error (FitInput::dv_up_free):
 //    its slope is ±b_z plus what does not flip, and the step ∇' gives 2 b_z (as Eq 14–16 for x
 //    and y); without vertical data b_z = 0. One linear least squares in the four lever-arm
 //    components over all stages, a constant and a slope per stage and axis eliminated. The
 //    period and stage fits depend on each other (b, the Z-turn centripetal term) and are
-//    alternated `iterations` times (converged to ~0.01 mm after 3).
+//    alternated `iterations` times.
 //
 // Uncertainty, 1σ: per period and axis a sandwich covariance, A⁻¹(Σ_blocks s_b s_bᵀ)A⁻¹ with
 // the least-squares scores of blocks of one full Z turn (the residuals are far from white:
@@ -52,8 +50,8 @@
 // mean, times the Birge ratio √(χ²/ν) of the steps centred on every period about the mean
 // (pooled over x and y); lever arms: the formal σ (white residuals) times the pooled scatter
 // ratio of the stages solved one by one (4(N − 1) degrees of freedom); b_z like Δβ, from the
-// vertical fits' sandwich covariances. On config/zhang2015.yaml
-// over 20 seeds the errors are 0.7–0.8σ (Δβ) and 0.7–1.1σ (lever arms) RMS.
+// vertical fits' sandwich covariances. How well the stated σ matches the errors, and every
+// figure of the fit's accuracy: docs/VALIDATION.md (filter/offline, the paper's fit).
 //
 // Sign conventions: residuals = truth − prior (the correction to add to the prior), Δβ as in
 // paper Eq 8/9 (models::InstallationAngles), lever-arm polar form as in filter/report.hpp.
@@ -90,8 +88,7 @@ std::array<Eq21Coefficients, 5> paper_table1();
 /// [2Δβ_ax g, −2Δβ_ay g] (Eq 16), i.e.
 ///   A_x = 2Δβ_ax g/ω_r,  B_x = −2Δβ_ay g/ω_r,  A_y = −2Δβ_ay g/ω_r,  B_y = −2Δβ_ax g/ω_r.
 /// Relative to Eq 21 as printed, the y row's A and B are swapped (the printed A_y = −2Δβ_ax g/ω_r
-/// is Table 1's B_y column) and the Δβ_ay relations change sign (Table 1's B_x ≈ A_y ≈ −0.011
-/// with Δβ_ay = +12.3″); Eq 17–19's reflected matrix gives the same Δβ_ax and the opposite Δβ_ay.
+/// is Table 1's B_y column) and the Δβ_ay relations change sign; why: docs/VALIDATION.md.
 struct Eq21Dbeta {
   double ax_from_x = 0.0, ax_from_y = 0.0;  ///< Δβ_ax from the x fit (A_x) and from the y fit (B_y), rad
   double ay_from_x = 0.0, ay_from_y = 0.0;  ///< Δβ_ay from the x fit (B_x) and from the y fit (A_y), rad
