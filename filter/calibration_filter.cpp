@@ -1,9 +1,14 @@
 #include "filter/calibration_filter.hpp"
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <concepts>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "models/earth.hpp"
 #include "rotation/kinematics.hpp"
@@ -93,6 +98,51 @@ nav::VerticalChannel vertical_of(const FilterConfig& c, const models::Geodetic& 
 }
 }  // namespace
 
+
+const char* to_string(PushStatus s) noexcept {
+  switch (s) {
+    case PushStatus::Ok: return "ok";
+    case PushStatus::NonFiniteSample: return "non-finite sample";
+    case PushStatus::TimeNotIncreasing: return "time not increasing";
+    case PushStatus::CovarianceUnhealthy: return "covariance unhealthy";
+  }
+  return "unknown push status";
+}
+
+const char* to_string(UpdateStatus s) noexcept {
+  switch (s) {
+    case UpdateStatus::Accepted: return "accepted";
+    case UpdateStatus::GateRejected: return "rejected by the gate";
+    case UpdateStatus::SingularInnovation: return "singular innovation covariance";
+    case UpdateStatus::NonFiniteInput: return "non-finite input";
+    case UpdateStatus::InvalidSigma: return "sigma not > 0";
+    case UpdateStatus::CovarianceUnhealthy: return "covariance unhealthy";
+  }
+  return "unknown update status";
+}
+
+const char* to_string(HealthStage s) noexcept {
+  switch (s) {
+    case HealthStage::Propagation: return "propagation";
+    case HealthStage::Zupt: return "zupt";
+    case HealthStage::KnownPosition: return "known position";
+    case HealthStage::VelocityFix: return "velocity fix";
+    case HealthStage::PositionFix: return "position fix";
+  }
+  return "unknown stage";
+}
+
+std::string format(const HealthRecord& r) {
+  if (!r.failed) return {};
+  return std::string("covariance unhealthy after ") + to_string(r.where) + " at t = " + std::to_string(r.t) +
+         (r.non_finite ? ": non-finite entries" : "") + (r.non_positive_diagonal ? ": non-positive diagonal" : "");
+}
+
+void push_or_throw(CalibrationFilter& f, const models::ImuSample& sample) {
+  const PushStatus st = f.push(sample);
+  if (!consumed(st)) throw std::invalid_argument(f.refusal_message(st, sample));
+}
+
 CalibrationFilter::CalibrationFilter(const FilterConfig& cfg, const nav::NavState& initial,
                                      const models::ImuSample& first, const models::ImuParameters& prior,
                                      const models::Geodetic& site)
@@ -109,15 +159,14 @@ CalibrationFilter::CalibrationFilter(const FilterConfig& cfg, const nav::NavStat
   earth_ = models::earth::local(initial.position.lat_rad, initial.position.height_m);
 }
 
-void CalibrationFilter::push(const models::ImuSample& s) {
+PushStatus CalibrationFilter::push(const models::ImuSample& s) noexcept {
   const bool finite = std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() &&
                       std::isfinite(s.enc_x) && std::isfinite(s.enc_z);
-  if (!finite) throw std::invalid_argument("calibration filter: sample at t = " + std::to_string(s.t) + " has a non-finite value");
-  if (!(s.t > t_last_))
-    throw std::invalid_argument("calibration filter: time does not increase (" + std::to_string(s.t) + " after " +
-                                std::to_string(t_last_) + ")");
+  if (!finite) return PushStatus::NonFiniteSample;
+  if (!(s.t > t_last_)) return PushStatus::TimeNotIncreasing;
+  unhealthy_now_ = false;
   gimbal_before_ = nav_.last_encoder().at_end;  // of the previous sample (zero before the first)
-  nav_.push(s);
+  nav_.advance(s);  // nav_'s own time is t_last_: the checks above are its preconditions
   const double dt = s.t - t_last_;
   t_last_ = s.t;
   ++stats_.samples;
@@ -144,13 +193,31 @@ void CalibrationFilter::push(const models::ImuSample& s) {
   if (due_zupt) {
     since_zupt_ = 0.0;
     bool any = false;
-    if (compensation_unreliable())
-      ++stats_.zupt_skipped;
-    else
-      any |= zupt();
-    if (cfg_.known_position) any |= known_position_update();
+    if (!stationary_) {
+      ++stats_.zupt_not_stationary;
+    } else {
+      if (compensation_unreliable())
+        ++stats_.zupt_skipped;
+      else
+        any |= zupt();
+      if (cfg_.known_position) any |= known_position_update();
+    }
     if (any && cfg_.feedback) inject();
   }
+  return unhealthy_now_ ? PushStatus::CovarianceUnhealthy : PushStatus::Ok;
+}
+
+std::string CalibrationFilter::refusal_message(PushStatus st, const models::ImuSample& s) const {
+  switch (st) {
+    case PushStatus::NonFiniteSample:
+      return "calibration filter: sample at t = " + std::to_string(s.t) + " has a non-finite value";
+    case PushStatus::TimeNotIncreasing:
+      return "calibration filter: time does not increase (" + std::to_string(s.t) + " after " +
+             std::to_string(t_last_) + ")";
+    case PushStatus::Ok:
+    case PushStatus::CovarianceUnhealthy: break;
+  }
+  return {};
 }
 
 void CalibrationFilter::propagate() {
@@ -162,7 +229,7 @@ void CalibrationFilter::propagate() {
   if (!cfg_.feedback) step_.propagate(dx_);
   if (observer_) observer_->on_step(step_);
   ++stats_.propagations;
-  check("propagation");
+  check(HealthStage::Propagation);
 }
 
 bool CalibrationFilter::compensation_unreliable() const {
@@ -184,21 +251,71 @@ bool CalibrationFilter::zupt() {
   if (observer_) observer_->on_zupt(t_last_, nav_.state().v_n, cfg_.zupt_sigma_m_s, o.accepted);
   if (o.accepted) stats_.log_likelihood -= 0.5 * (o.nis + o.log_det_S + 3.0 * std::log(2.0 * std::numbers::pi));
   (o.accepted ? stats_.zupt_accepted : stats_.zupt_rejected)++;
-  if (o.accepted) check("zupt");
+  if (o.accepted) check(HealthStage::Zupt);
   return o.accepted;
 }
 
+Eigen::Vector3d CalibrationFilter::enu_offset(const models::Geodetic& ref, const models::Geodetic& p) const {
+  // p − ref in local ENU metres about ref, with the radii of the Earth cache
+  const double rm = earth_.rm + ref.height_m, rn = earth_.rn + ref.height_m;
+  return {(p.lon_rad - ref.lon_rad) * rn * std::cos(ref.lat_rad), (p.lat_rad - ref.lat_rad) * rm,
+          p.height_m - ref.height_m};
+}
+
+template <Block B>
+UpdateStatus CalibrationFilter::selector_update(const Eigen::Vector3d& r, const Eigen::Vector3d& sigma, double gate,
+                                                HealthStage where) {
+  static_assert(B.dof == 3);
+  const Eigen::Matrix3d R = sigma.cwiseAbs2().asDiagonal();
+  const UpdateOutcome o = joseph_update_selector<3, L::kSize>(P_, dx_, B.idx, r, R, gate);
+  if (!o.accepted)
+    return std::isfinite(o.nis) && gate > 0.0 && o.nis > gate ? UpdateStatus::GateRejected
+                                                               : UpdateStatus::SingularInnovation;
+  return check(where) ? UpdateStatus::Accepted : UpdateStatus::CovarianceUnhealthy;
+}
+
 bool CalibrationFilter::known_position_update() {
-  const nav::NavState& x = nav_.state();
-  const double rm = earth_.rm + site_.height_m, rn = earth_.rn + site_.height_m;
-  const Eigen::Vector3d z((x.position.lon_rad - site_.lon_rad) * rn * std::cos(site_.lat_rad),
-                          (x.position.lat_rad - site_.lat_rad) * rm, x.position.height_m - site_.height_m);
   // z = p̂ − p_site in ENU metres: H selects the position block
-  const Eigen::Vector3d r = z - seg<L::pos>(dx_);
-  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (cfg_.position_sigma_m * cfg_.position_sigma_m);
-  const UpdateOutcome o = joseph_update_selector<3, L::kSize>(P_, dx_, L::pos.idx, r, R, 0.0);
-  (o.accepted ? stats_.position_accepted : stats_.position_rejected)++;
-  return o.accepted;
+  const Eigen::Vector3d r = enu_offset(site_, nav_.state().position) - seg<L::pos>(dx_);
+  const UpdateStatus st = selector_update<L::pos>(r, Eigen::Vector3d::Constant(cfg_.position_sigma_m), 0.0,
+                                                  HealthStage::KnownPosition);
+  (applied(st) ? stats_.position_accepted : stats_.position_rejected)++;
+  return applied(st);
+}
+
+namespace {
+bool valid_sigma(const Eigen::Vector3d& sigma) { return (sigma.array() > 0.0).all(); }
+}  // namespace
+
+UpdateStatus CalibrationFilter::update_velocity(const Eigen::Vector3d& v_n, const Eigen::Vector3d& sigma,
+                                                double gate) noexcept {
+  if (!v_n.allFinite() || !sigma.allFinite() || std::isnan(gate)) return UpdateStatus::NonFiniteInput;
+  if (!valid_sigma(sigma)) return UpdateStatus::InvalidSigma;
+  unhealthy_now_ = false;
+  if (steps_.elapsed() > 0.0) propagate();  // P to the time of the last sample
+  // z = v̂ − v_fix of O, ENU: H selects the velocity block
+  const Eigen::Vector3d r = (nav_.state().v_n - v_n) - seg<L::vel>(dx_);
+  const UpdateStatus st =
+      selector_update<L::vel>(r, sigma, gate < 0.0 ? cfg_.gate_chi2 : gate, HealthStage::VelocityFix);
+  (applied(st) ? stats_.velocity_fix_accepted : stats_.velocity_fix_rejected)++;
+  if (applied(st) && cfg_.feedback) inject();
+  return applied(st) && unhealthy_now_ ? UpdateStatus::CovarianceUnhealthy : st;
+}
+
+UpdateStatus CalibrationFilter::update_position(const models::Geodetic& p, const Eigen::Vector3d& sigma,
+                                                double gate) noexcept {
+  const bool finite = std::isfinite(p.lat_rad) && std::isfinite(p.lon_rad) && std::isfinite(p.height_m);
+  if (!finite || !sigma.allFinite() || std::isnan(gate)) return UpdateStatus::NonFiniteInput;
+  if (!valid_sigma(sigma)) return UpdateStatus::InvalidSigma;
+  unhealthy_now_ = false;
+  if (steps_.elapsed() > 0.0) propagate();
+  // z = p̂ − p_fix in ENU metres about the fix (the known-position formula): H selects the position block
+  const Eigen::Vector3d r = enu_offset(p, nav_.state().position) - seg<L::pos>(dx_);
+  const UpdateStatus st =
+      selector_update<L::pos>(r, sigma, gate < 0.0 ? cfg_.gate_chi2 : gate, HealthStage::PositionFix);
+  (applied(st) ? stats_.position_fix_accepted : stats_.position_fix_rejected)++;
+  if (applied(st) && cfg_.feedback) inject();
+  return applied(st) && unhealthy_now_ ? UpdateStatus::CovarianceUnhealthy : st;
 }
 
 void CalibrationFilter::inject() {
@@ -212,13 +329,13 @@ void CalibrationFilter::inject() {
   dx_.setZero();
 }
 
-void CalibrationFilter::check(const char* where) {
-  const Health h = check_health<L::kSize>(P_, false);  // symmetric by construction
-  if (h.ok()) return;
+bool CalibrationFilter::check(HealthStage where) {
+  const Health h = check_health<L::kSize>(P_);
+  if (h.ok()) return true;
   ++stats_.health_failures;
-  health_message_ = std::string("covariance unhealthy after ") + where + " at t = " + std::to_string(t_last_) +
-                    (h.finite ? "" : ": non-finite entries") + (h.positive_diagonal ? "" : ": non-positive diagonal") +
-                    (h.symmetric ? "" : ": asymmetric");
+  health_ = HealthRecord{true, where, t_last_, !h.finite, !h.positive_diagonal};
+  unhealthy_now_ = true;
+  return false;
 }
 
 Estimate CalibrationFilter::estimate() const {
@@ -228,6 +345,251 @@ Estimate CalibrationFilter::estimate() const {
   e.sigma = P_.diagonal().cwiseMax(0.0).cwiseSqrt();
   e.error_state = dx_;
   return e;
+}
+
+}  // namespace rins::filter
+
+// ---------------------------------------------------------------------------------------------
+// Snapshot (save / restore). Layout, little-endian:
+//   magic "RINSCALF" (8) | version u32 | state size u32 | payload length u64 | payload | FNV-1a 64
+//   of everything before it (u64).
+// Payload: the configuration, then the filter's members in the order of io_members(). Doubles are
+// their IEEE-754 bits, booleans and enums one byte, Eigen matrices column-major.
+// A change of any serialized struct (a field added, removed or reordered) must bump kVersion.
+namespace rins::filter {
+namespace {
+
+constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
+constexpr std::uint32_t kVersion = 1;
+constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
+
+[[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
+
+std::uint64_t fnv1a(std::span<const std::uint8_t> b) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const std::uint8_t c : b) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+template <class T>
+concept EigenDense = requires { T::RowsAtCompileTime; T::ColsAtCompileTime; typename T::Scalar; };
+template <class T>
+concept StdArray = requires { std::tuple_size<T>::value; } && !EigenDense<T>;
+
+// Field lists, shared by the writer (T const) and the reader (T mutable).
+template <class T, class U>
+concept Is = std::same_as<std::remove_const_t<T>, U>;
+
+template <class A, Is<models::Geodetic> T> void io(A& a, T& g) { a(g.lat_rad, g.lon_rad, g.height_m); }
+template <class A, Is<nav::NavState> T> void io(A& a, T& x) { a(x.t, x.q_s_n.coeffs(), x.v_n, x.position); }
+template <class A, Is<models::InstallationAngles> T> void io(A& a, T& i) {
+  a(i.beta_ax, i.beta_ay, i.alpha_ax, i.alpha_ay, i.delta_azx, i.delta_azy);
+}
+template <class A, Is<models::ImuParameters> T> void io(A& a, T& p) {
+  a(p.gyro_bias, p.gyro_scale_misalignment, p.accel_bias, p.install, p.lever_arm);
+}
+template <class A, Is<nav::VerticalChannel> T> void io(A& a, T& v) { a(v.mode, v.reference_height_m, v.loop_period_s); }
+template <class A, Is<nav::Strapdown::Snapshot> T> void io(A& a, T& s) {
+  a(s.state, s.vertical, s.have_prev, s.prev_dtheta, s.prev_dvel, s.prev_v_n, s.f_n, s.cached_lat, s.cached_h, s.rm,
+    s.rn, s.g_n, s.w_ie_n, s.k1, s.k2);
+}
+template <class A, Is<rotation::EncoderDifferentiator::Snapshot> T> void io(A& a, T& d) {
+  a(d.n, d.t_prev, d.ux, d.uz, d.wx_prev, d.wz_prev, d.dt_prev, d.rx_end, d.rz_end);
+}
+template <class A, Is<rotation::GimbalState> T> void io(A& a, T& g) {
+  a(g.theta_x, g.theta_z, g.rate_x, g.rate_z, g.accel_x, g.accel_z);
+}
+template <class A, Is<rotation::EncoderRates> T> void io(A& a, T& e) {
+  a(e.dt, e.mean_rate_x, e.mean_rate_z, e.at_end, e.rate_x_start, e.rate_z_start);
+}
+template <class A, Is<nav::IntervalMotion> T> void io(A& a, T& m) { a(m.w_mean, m.w_start, m.w_end); }
+template <class A, Is<nav::CompensatedIncrement> T> void io(A& a, T& c) { a(c.t, c.dt, c.dtheta, c.dvel); }
+template <class A, Is<nav::Navigator::Snapshot> T> void io(A& a, T& n) {
+  a(n.calibration, n.strapdown, n.differentiator, n.encoder, n.motion, n.increment, n.t_last);
+}
+template <class A, Is<RotatingBlocks> T> void io(A& a, T& r) {
+  a(r.C_gyro, r.C_accel, r.f_n_cross, r.dbeta, r.lever_y, r.lever_z);
+}
+template <class A, Is<ErrorStepBuilder::Snapshot> T> void io(A& a, T& s) { a(s.rotating, s.elapsed); }
+template <class A, Is<CompensationTerms> T> void io(A& a, T& c) { a(c.C_s_a, c.C_a_s, c.gyro_inv, c.lever_arm); }
+template <class A, Is<models::earth::Local> T> void io(A& a, T& e) {
+  a(e.lat_rad, e.height_m, e.rm, e.rn, e.drm_dlat, e.drn_dlat, e.g_n, e.dg_dlat, e.dg_dh, e.w_ie_n);
+}
+template <class A, Is<FilterStats> T> void io(A& a, T& s) {
+  a(s.samples, s.propagations, s.zupt_accepted, s.zupt_rejected, s.zupt_skipped, s.zupt_not_stationary,
+    s.position_accepted, s.position_rejected, s.velocity_fix_accepted, s.velocity_fix_rejected,
+    s.position_fix_accepted, s.position_fix_rejected, s.health_failures, s.last_zupt_t, s.last_zupt_nis,
+    s.last_zupt_innovation, s.last_zupt_accepted, s.log_likelihood);
+}
+template <class A, Is<HealthRecord> T> void io(A& a, T& h) { a(h.failed, h.where, h.t, h.non_finite, h.non_positive_diagonal); }
+template <class A, Is<ProcessNoise> T> void io(A& a, T& n) {
+  a(n.gyro_arw, n.accel_vrw, n.gyro_bias_rw, n.accel_bias_rw, n.dbeta_rw, n.lever_arm_rw, n.position_rw);
+}
+template <class A, Is<InitialSigma> T> void io(A& a, T& s) {
+  a(s.attitude, s.velocity, s.position, s.gyro_bias, s.accel_bias, s.dbeta, s.lever_arm);
+}
+template <class A, Is<FilterConfig> T> void io(A& a, T& c) {
+  a(c.noise, c.initial, c.propagation_rate_hz, c.zupt_rate_hz, c.zupt_sigma_m_s, c.gate_chi2,
+    c.zupt_skip_accel_jump_rad_s2, c.known_position, c.position_sigma_m, c.feedback, c.damp_vertical,
+    c.vertical_loop_period_s);
+}
+
+// the largest valid value of each serialized enum
+constexpr std::uint8_t enum_max(nav::VerticalChannel::Mode) { return static_cast<std::uint8_t>(nav::VerticalChannel::Mode::Free); }
+constexpr std::uint8_t enum_max(HealthStage) { return static_cast<std::uint8_t>(HealthStage::PositionFix); }
+
+class Writer {
+ public:
+  std::vector<std::uint8_t> bytes;
+
+  template <class... Ts>
+  void operator()(const Ts&... xs) {
+    (one(xs), ...);
+  }
+  void u32(std::uint32_t v) { raw(v, 4); }
+  void u64(std::uint64_t v) { raw(v, 8); }
+
+ private:
+  void raw(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) bytes.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  template <class T>
+  void one(const T& x) {
+    if constexpr (std::same_as<T, bool>) {
+      raw(x ? 1 : 0, 1);
+    } else if constexpr (std::is_enum_v<T>) {
+      raw(static_cast<std::uint8_t>(x), 1);
+    } else if constexpr (std::same_as<T, double>) {
+      raw(std::bit_cast<std::uint64_t>(x), 8);
+    } else if constexpr (std::same_as<T, std::uint64_t>) {
+      raw(x, 8);
+    } else if constexpr (std::same_as<T, int>) {
+      raw(static_cast<std::uint64_t>(static_cast<std::int64_t>(x)), 8);
+    } else if constexpr (EigenDense<T>) {
+      for (Eigen::Index j = 0; j < x.cols(); ++j)
+        for (Eigen::Index i = 0; i < x.rows(); ++i) one(static_cast<double>(x(i, j)));
+    } else if constexpr (StdArray<T>) {
+      for (const auto& e : x) one(e);
+    } else {
+      io(*this, x);
+    }
+  }
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
+
+  template <class... Ts>
+  void operator()(Ts&&... xs) {
+    (one(xs), ...);
+  }
+  std::uint64_t raw(int n) {
+    if (in_.size() - pos_ < static_cast<std::size_t>(n)) corrupt("truncated payload");
+    std::uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(in_[pos_ + i]) << (8 * i);
+    pos_ += static_cast<std::size_t>(n);
+    return v;
+  }
+  std::size_t position() const { return pos_; }
+  std::size_t remaining() const { return in_.size() - pos_; }
+
+ private:
+  template <class T>
+  void one(T& x) {
+    if constexpr (std::same_as<T, bool>) {
+      const std::uint64_t v = raw(1);
+      if (v > 1) corrupt("a boolean is neither 0 nor 1");
+      x = v == 1;
+    } else if constexpr (std::is_enum_v<T>) {
+      const std::uint64_t v = raw(1);
+      if (v > enum_max(T{})) corrupt("an enumeration is out of range");
+      x = static_cast<T>(v);
+    } else if constexpr (std::same_as<T, double>) {
+      x = std::bit_cast<double>(raw(8));
+    } else if constexpr (std::same_as<T, std::uint64_t>) {
+      x = raw(8);
+    } else if constexpr (std::same_as<T, int>) {
+      const auto v = static_cast<std::int64_t>(raw(8));
+      if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) corrupt("an integer is out of range");
+      x = static_cast<int>(v);
+    } else if constexpr (EigenDense<std::remove_cvref_t<T>>) {
+      for (Eigen::Index j = 0; j < x.cols(); ++j)
+        for (Eigen::Index i = 0; i < x.rows(); ++i) x(i, j) = std::bit_cast<double>(raw(8));
+    } else if constexpr (StdArray<T>) {
+      for (auto& e : x) one(e);
+    } else {
+      io(*this, x);
+    }
+  }
+
+  std::span<const std::uint8_t> in_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+template <class A, class Self>
+void CalibrationFilter::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, ErrorStepBuilder::Snapshot& steps) {
+  a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.comp_terms_, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,
+    f.unhealthy_now_, f.stationary_, f.t_last_, f.gimbal_before_);
+}
+
+std::vector<std::uint8_t> CalibrationFilter::save() const {
+  Writer payload;
+  payload(cfg_);
+  nav::Navigator::Snapshot nav = nav_.snapshot();
+  ErrorStepBuilder::Snapshot steps = steps_.snapshot();
+  io_members(payload, *this, nav, steps);
+
+  Writer out;
+  out.bytes.assign(kMagic.begin(), kMagic.end());
+  out.u32(kVersion);
+  out.u32(static_cast<std::uint32_t>(L::kSize));
+  out.u64(payload.bytes.size());
+  out.bytes.insert(out.bytes.end(), payload.bytes.begin(), payload.bytes.end());
+  out.u64(fnv1a(out.bytes));
+  return std::move(out.bytes);
+}
+
+CalibrationFilter CalibrationFilter::restore(const FilterConfig& cfg, std::span<const std::uint8_t> b) {
+  if (b.size() < kHeaderBytes + kTrailerBytes)
+    corrupt("too short (" + std::to_string(b.size()) + " bytes, the header alone has " +
+            std::to_string(kHeaderBytes + kTrailerBytes) + ")");
+  if (!std::equal(kMagic.begin(), kMagic.end(), b.begin())) corrupt("wrong magic (not a calibration filter snapshot)");
+  Reader header(b.subspan(kMagic.size(), kHeaderBytes - kMagic.size()));
+  const auto version = static_cast<std::uint32_t>(header.raw(4));
+  if (version != kVersion)
+    corrupt("unsupported version " + std::to_string(version) + " (this build reads " + std::to_string(kVersion) + ")");
+  const auto state_size = static_cast<std::uint32_t>(header.raw(4));
+  if (state_size != static_cast<std::uint32_t>(L::kSize))
+    corrupt("state size " + std::to_string(state_size) + " (this build's layout has " + std::to_string(L::kSize) + ")");
+  const std::uint64_t length = header.raw(8);
+  if (length != b.size() - kHeaderBytes - kTrailerBytes)
+    corrupt("payload length " + std::to_string(length) + " does not match the " + std::to_string(b.size()) +
+            "-byte snapshot (truncated or trailing bytes)");
+  const std::uint64_t stored = Reader(b.last(kTrailerBytes)).raw(8);
+  if (stored != fnv1a(b.first(b.size() - kTrailerBytes))) corrupt("checksum mismatch (corrupted data)");
+
+  const std::span<const std::uint8_t> payload = b.subspan(kHeaderBytes, static_cast<std::size_t>(length));
+  Writer expected;
+  expected(cfg);
+  if (payload.size() < expected.bytes.size() || !std::equal(expected.bytes.begin(), expected.bytes.end(), payload.begin()))
+    corrupt("saved with a different filter configuration");
+
+  // a filter of this configuration whose every mutable member is then overwritten
+  CalibrationFilter f(cfg, nav::NavState{}, models::ImuSample{}, models::ImuParameters{}, models::Geodetic{});
+  Reader r(payload.subspan(expected.bytes.size()));
+  nav::Navigator::Snapshot nav;
+  ErrorStepBuilder::Snapshot steps;
+  io_members(r, f, nav, steps);
+  if (r.remaining() != 0) corrupt(std::to_string(r.remaining()) + " unread bytes at the end of the payload");
+  f.nav_.restore(nav);
+  f.steps_.restore(steps);
+  return f;
 }
 
 }  // namespace rins::filter

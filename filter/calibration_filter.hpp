@@ -5,11 +5,17 @@
 // X, from zero-velocity updates (ZUPT) of the rotation centre while the base stands still.
 //
 // Streaming: construct, then push() one raw sample (increments + encoder angles) at a time and
-// read estimates() whenever needed. push() allocates nothing.
+// read estimate() whenever needed. The host may tell the filter when the base moves
+// (set_stationary) and feed external velocity and position fixes of O (update_velocity,
+// update_position). push(), set_stationary(), update_velocity() and update_position() are
+// noexcept, allocate nothing (also when they refuse an input) and report through status codes.
+// save() / restore() snapshot the whole filter to continue it bit-identically elsewhere.
 
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -79,6 +85,50 @@ Vector continuous_noise(const FilterConfig& cfg);
 /// a navigation state and a compensation: the closed-loop feedback.
 void apply_correction(const Vector& dx, nav::NavState& state, models::ImuParameters& calibration);
 
+/// Outcome of CalibrationFilter::push().
+enum class PushStatus : std::uint8_t {
+  Ok,                   ///< sample consumed; every covariance check passed
+  NonFiniteSample,      ///< refused: t, an increment or an encoder angle is NaN or infinite
+  TimeNotIncreasing,    ///< refused: t is not after the last sample's time
+  CovarianceUnhealthy,  ///< sample consumed, but a covariance check failed while processing it
+                        ///< (see CalibrationFilter::last_health(); the filter keeps running)
+};
+/// Static name of a status ("ok", "non-finite sample", ...).
+const char* to_string(PushStatus s) noexcept;
+/// Whether push() consumed the sample (Ok or CovarianceUnhealthy). A refused sample leaves the
+/// filter exactly as it was.
+constexpr bool consumed(PushStatus s) { return s == PushStatus::Ok || s == PushStatus::CovarianceUnhealthy; }
+
+/// Outcome of an external fix (CalibrationFilter::update_velocity / update_position).
+enum class UpdateStatus : std::uint8_t {
+  Accepted,             ///< applied (and fed back in closed loop); the covariance checks passed
+  GateRejected,         ///< its NIS exceeded the gate; the filter is unchanged apart from the
+                        ///< pending covariance step (see update_velocity) and the stats
+  SingularInnovation,   ///< the innovation covariance is not positive definite or the NIS is
+                        ///< not finite; not applied
+  NonFiniteInput,       ///< refused: a measurement or σ component is NaN or infinite; filter unchanged
+  InvalidSigma,         ///< refused: a σ component is not > 0; filter unchanged
+  CovarianceUnhealthy,  ///< applied, but a covariance check failed afterwards (see last_health())
+};
+const char* to_string(UpdateStatus s) noexcept;
+constexpr bool applied(UpdateStatus s) { return s == UpdateStatus::Accepted || s == UpdateStatus::CovarianceUnhealthy; }
+
+/// Where a covariance health check is made.
+enum class HealthStage : std::uint8_t { Propagation, Zupt, KnownPosition, VelocityFix, PositionFix };
+const char* to_string(HealthStage s) noexcept;
+
+/// A failed covariance health check, as a fixed-size record (no text in the real-time path).
+struct HealthRecord {
+  bool failed = false;  ///< false: no check has failed so far (the other fields are meaningless)
+  HealthStage where = HealthStage::Propagation;
+  double t = 0.0;                      ///< time of the last pushed sample when it failed, s
+  bool non_finite = false;             ///< P has a NaN or infinite entry
+  bool non_positive_diagonal = false;  ///< a variance is <= 0
+};
+/// "covariance unhealthy after <where> at t = <t>: <what failed>"; empty when !r.failed.
+/// Allocates: call it outside the real-time path.
+std::string format(const HealthRecord& r);
+
 struct FilterStats {
   std::uint64_t samples = 0;
   std::uint64_t propagations = 0;
@@ -87,8 +137,14 @@ struct FilterStats {
   /// ZUPTs not made because the lever-arm compensation of that sample is unreliable (the
   /// sample just after a jump of a gimbal's angular acceleration; see CalibrationFilter)
   std::uint64_t zupt_skipped = 0;
-  std::uint64_t position_accepted = 0;
+  /// ZUPTs not made because the host said the base was moving (set_stationary(false))
+  std::uint64_t zupt_not_stationary = 0;
+  std::uint64_t position_accepted = 0;  ///< known-position updates (cfg.known_position)
   std::uint64_t position_rejected = 0;
+  std::uint64_t velocity_fix_accepted = 0;  ///< external velocity fixes (update_velocity)
+  std::uint64_t velocity_fix_rejected = 0;  ///< by the gate or a singular innovation
+  std::uint64_t position_fix_accepted = 0;  ///< external position fixes (update_position)
+  std::uint64_t position_fix_rejected = 0;
   std::uint64_t health_failures = 0;  ///< covariance checks that failed (reported, never fatal)
   // the last ZUPT (accepted or not): for consistency tests and tuning
   double last_zupt_t = 0.0;
@@ -110,7 +166,8 @@ struct Estimate {
 };
 
 /// Sees the filter's linear model as it runs (for the offline smoothers): every covariance step
-/// and every ZUPT with its measurement z = v̂ of O (the true velocity being zero).
+/// and every ZUPT with its measurement z = v̂ of O (the true velocity being zero). External
+/// fixes and known-position updates are not reported.
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
@@ -122,13 +179,48 @@ class CalibrationFilter {
  public:
   /// `initial`: navigation state at the first sample's time; `first`: the initial epoch;
   /// `prior`: the calibration compensated at the start; `site`: the surveyed position of O
-  /// (used by the known-position update).
+  /// (used by the known-position update). Throws std::invalid_argument on an invalid config.
   CalibrationFilter(const FilterConfig& cfg, const nav::NavState& initial, const models::ImuSample& first,
                     const models::ImuParameters& prior, const models::Geodetic& site);
 
-  /// Process one raw sample. Throws std::invalid_argument on a non-finite value or a time that
-  /// does not increase; the filter is then left exactly as it was.
-  void push(const models::ImuSample& sample);
+  /// Process one raw sample: navigate, accumulate the error model, and at the due epochs
+  /// propagate the covariance and make a ZUPT (unless the host said the base moves, or the
+  /// sample follows a kink of a gimbal's angular acceleration) and the known-position update.
+  /// A refused sample (NonFiniteSample, TimeNotIncreasing) leaves the filter exactly as it was.
+  [[nodiscard]] PushStatus push(const models::ImuSample& sample) noexcept;
+
+  /// The host's view of the base: true (the default) = standing still, ZUPTs at every due epoch;
+  /// false = moving, no ZUPT and no known-position update (counted in stats().zupt_not_stationary),
+  /// while the covariance keeps propagating. Takes effect from the next pushed sample.
+  void set_stationary(bool stationary) noexcept { stationary_ = stationary; }
+  bool stationary() const noexcept { return stationary_; }
+
+  /// Gate value meaning "use cfg.gate_chi2" for the fixes below; 0 disables the gate.
+  static constexpr double kConfigGate = -1.0;
+  /// External velocity fix: the velocity of the rotation centre O relative to the Earth, ENU,
+  /// m/s, with independent σ per component (m/s, > 0), valid at the time of the last pushed
+  /// sample. The covariance steps accumulated since the last propagation are propagated first
+  /// (also when the fix is then gated out). Gated on its NIS (3 dof) against `gate_chi2`
+  /// (kConfigGate: cfg.gate_chi2; 0: no gate); fed back at once in closed loop. Counted in
+  /// stats().velocity_fix_*.
+  [[nodiscard]] UpdateStatus update_velocity(const Eigen::Vector3d& v_n_m_s, const Eigen::Vector3d& sigma_m_s,
+                               double gate_chi2 = kConfigGate) noexcept;
+  /// External position fix of O (geodetic, WGS-84 height) with σ per ENU component (m, > 0),
+  /// valid at the time of the last pushed sample; otherwise as update_velocity. The residual is
+  /// the computed minus the fixed position in local ENU metres about the fix. Counted in
+  /// stats().position_fix_*.
+  [[nodiscard]] UpdateStatus update_position(const models::Geodetic& p, const Eigen::Vector3d& sigma_enu_m,
+                               double gate_chi2 = kConfigGate) noexcept;
+
+  /// A versioned little-endian binary snapshot of the whole mutable state (navigation pipeline,
+  /// compensation, covariance, error state, the covariance step being accumulated, stats, the
+  /// stationary flag, ...) and of the configuration, with a checksum. The observer is not saved.
+  std::vector<std::uint8_t> save() const;
+  /// A filter that continues bit-identically from a snapshot of save(). `cfg` must equal the
+  /// configuration it was saved with. Throws std::invalid_argument naming the reason on a
+  /// snapshot that is too short, has the wrong magic, version or state size, a bad checksum or
+  /// trailing bytes, or was saved with a different configuration.
+  static CalibrationFilter restore(const FilterConfig& cfg, std::span<const std::uint8_t> snapshot);
 
   Estimate estimate() const;
   const FilterStats& stats() const { return stats_; }
@@ -136,18 +228,34 @@ class CalibrationFilter {
   const nav::NavState& nav_state() const { return nav_.state(); }
   const models::ImuParameters& prior() const { return prior_; }
   const FilterConfig& config() const { return cfg_; }
-  /// Attach an observer (not owned; nullptr detaches). It is called from push().
+  /// Time of the last pushed sample (of the first epoch before any), s.
+  double time() const { return t_last_; }
+  /// Attach an observer (not owned; nullptr detaches). It is called from push() and from the
+  /// covariance step that an external fix makes first.
   void set_observer(StepObserver* observer) { observer_ = observer; }
-  /// The last failed health check, empty when none failed.
-  const std::string& health_message() const { return health_message_; }
+  /// The last failed health check (failed = false when none failed).
+  const HealthRecord& last_health() const { return health_; }
+  /// format(last_health()): allocates, for reports.
+  std::string health_message() const { return format(health_); }
+  /// The message of the std::invalid_argument the filter used to throw for a refused sample:
+  /// "calibration filter: ..." (empty for a consumed one). Call it right after the refusing
+  /// push(), before the next sample. Allocates.
+  std::string refusal_message(PushStatus status, const models::ImuSample& sample) const;
 
  private:
   void propagate();
   bool zupt();
   bool known_position_update();
+  template <Block B>
+  UpdateStatus selector_update(const Eigen::Vector3d& r, const Eigen::Vector3d& sigma, double gate, HealthStage where);
+  /// p − ref in local ENU metres about ref (the residual of the position updates)
+  Eigen::Vector3d enu_offset(const models::Geodetic& ref, const models::Geodetic& p) const;
   void inject();
-  void check(const char* where);
+  bool check(HealthStage where);
   bool compensation_unreliable() const;
+  // The snapshot's list of members (after the configuration), for save() and restore().
+  template <class A, class Self>
+  static void io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, ErrorStepBuilder::Snapshot& steps);
 
   FilterConfig cfg_;
   models::ImuParameters prior_;
@@ -163,7 +271,9 @@ class CalibrationFilter {
   Eigen::Matrix3d C_prev_;
   models::earth::Local earth_;
   FilterStats stats_;
-  std::string health_message_;
+  HealthRecord health_;
+  bool unhealthy_now_ = false;  // a check failed during the current push or fix
+  bool stationary_ = true;
   NavRows scratch_;
   double t_last_;
   // The compensated velocity of O carries (ω̂ − ω) × r of each accelerometer, ω̂ the gimbal rate
@@ -178,5 +288,9 @@ class CalibrationFilter {
   // the same terms.
   rotation::GimbalState gimbal_before_;  // the encoder estimates of the previous sample
 };
+
+/// push() for callers outside the real-time path that want the old exception: throws
+/// std::invalid_argument with f.refusal_message() when the sample is refused.
+void push_or_throw(CalibrationFilter& f, const models::ImuSample& sample);
 
 }  // namespace rins::filter

@@ -239,7 +239,7 @@ RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, st
   models::ImuSample sample;
   models::TruthState truth;
   while (sim.next(sample, truth)) {
-    f.push(sample);
+    push_or_throw(f, sample);
     const FilterStats& st = f.stats();
     const bool zupt_now = st.zupt_accepted + st.zupt_rejected != zupts;
     if (zupt_now) {

@@ -1,6 +1,6 @@
 #pragma once
 // EKF machinery, fixed-size and allocation-free: structured covariance propagation, the update
-// in Joseph form with an LDLT solve, chi-square gating, covariance health checks.
+// in Joseph form with an LDLT solve for a selector H, chi-square gating, covariance health checks.
 
 #include <cmath>
 
@@ -29,35 +29,11 @@ struct UpdateOutcome {
   double log_det_S = 0.0;   ///< log det S, for the innovation likelihood
 };
 
-/// Measurement update z = H x + noise(R) with residual r = z − H x̂ (x̂ = 0 in an error-state
-/// filter between resets). Gate: reject when NIS > gate (gate <= 0 disables). Joseph form:
-/// P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, with K = P Hᵀ S⁻¹ from an LDLT of S.
-template <int M, int N>
-UpdateOutcome joseph_update(Eigen::Matrix<double, N, N>& P, Eigen::Matrix<double, N, 1>& dx,
-                            const Eigen::Matrix<double, M, N>& H, const Eigen::Matrix<double, M, 1>& r,
-                            const Eigen::Matrix<double, M, M>& R, double gate) {
-  UpdateOutcome out;
-  const Eigen::Matrix<double, N, M> PHt = P * H.transpose();
-  const Eigen::Matrix<double, M, M> S = H * PHt + R;
-  const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
-  out.nis = r.dot(ldlt.solve(r));
-  if (!std::isfinite(out.nis) || (gate > 0.0 && out.nis > gate)) return out;
-  const Eigen::Matrix<double, N, M> K = ldlt.solve(PHt.transpose()).transpose();
-  dx.noalias() += K * r;
-  // A = (I − KH) P ; P = A (I − KH)ᵀ + K R Kᵀ
-  Eigen::Matrix<double, N, N> A = P;
-  A.noalias() -= K * (H * P);
-  P = A;
-  P.noalias() -= (A * H.transpose()) * K.transpose();
-  P.noalias() += K * R * K.transpose();
-  P = 0.5 * (P + P.transpose()).eval();
-  out.accepted = true;
-  return out;
-}
-
-/// The same update for H = [0 … I … 0] selecting the M states at `idx` (ZUPT, known position),
-/// without forming H: the Joseph form costs O(M·N²) here.
+/// Measurement update z = H x + noise(R) for H = [0 … I … 0] selecting the M states at `idx`
+/// (ZUPT, velocity and position fixes), with residual r = z − H x̂ (x̂ = 0 in an error-state
+/// filter between resets). Gate: reject when NIS > gate (gate <= 0 disables); P and dx are then
+/// untouched. Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, K = P Hᵀ S⁻¹ from an LDLT of S,
+/// without forming H: O(M·N²).
 template <int M, int N>
 UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matrix<double, N, 1>& dx, int idx,
                                      const Eigen::Matrix<double, M, 1>& r, const Eigen::Matrix<double, M, M>& R,
@@ -82,20 +58,17 @@ UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matr
   return out;
 }
 
-/// Covariance health: every entry finite, the diagonal positive, symmetric to round-off.
+/// Covariance health: every entry finite, the diagonal positive. (Symmetry is not checked: the
+/// propagation and the update keep P symmetric by construction.)
 struct Health {
-  bool finite = true, positive_diagonal = true, symmetric = true;
-  bool ok() const { return finite && positive_diagonal && symmetric; }
+  bool finite = true, positive_diagonal = true;
+  bool ok() const { return finite && positive_diagonal; }
 };
 template <int N>
-Health check_health(const Eigen::Matrix<double, N, N>& P, bool check_symmetry = true) {
+Health check_health(const Eigen::Matrix<double, N, N>& P) {
   Health h;
   h.finite = P.allFinite();
   h.positive_diagonal = (P.diagonal().array() > 0.0).all();
-  if (check_symmetry) {
-    const double scale = P.diagonal().cwiseAbs().maxCoeff();
-    h.symmetric = ((P - P.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale);
-  }
   return h;
 }
 

@@ -41,7 +41,7 @@ ObservabilityResult analyze_observability(const SimulationSetup& setup) {
   const Vector sigma0 = f.covariance().diagonal().cwiseSqrt();
   models::ImuSample sample;
   models::TruthState truth;
-  while (sim.next(sample, truth)) f.push(sample);
+  while (sim.next(sample, truth)) push_or_throw(f, sample);
 
   ObservabilityResult r;
   r.duration_s = sample.t - sim.initial_sample().t;

@@ -50,6 +50,18 @@ class ErrorStepBuilder {
   void build(const models::earth::Local& e, const Eigen::Vector3d& v_n, double t, ErrorStep& out,
              double vertical_k1 = 0.0, double vertical_k2 = 0.0);
 
+  /// What was accumulated since the last build (the continuous noise is configuration), to save
+  /// and restore a builder exactly.
+  struct Snapshot {
+    RotatingBlocks rotating;
+    double elapsed = 0.0;
+  };
+  Snapshot snapshot() const { return {rot_, elapsed_}; }
+  void restore(const Snapshot& s) {
+    rot_ = s.rotating;
+    elapsed_ = s.elapsed;
+  }
+
  private:
   Vector q_c_;
   RotatingBlocks rot_;

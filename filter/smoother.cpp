@@ -50,7 +50,7 @@ LinearRun record_run(const FilterConfig& cfg_in, const RunStart& start, const Sa
   CalibrationFilter f(cfg, start.state, start.first, start.calibration, start.site);
   Recorder rec(run);
   f.set_observer(&rec);
-  replay([&](const models::ImuSample& s) { f.push(s); });
+  replay([&](const models::ImuSample& s) { push_or_throw(f, s); });
   return run;
 }
 

@@ -88,4 +88,27 @@ void Strapdown::update(const CompensatedIncrement& inc) {
   refresh_earth();
 }
 
+Strapdown::Snapshot Strapdown::snapshot() const {
+  return {state_, vertical_, have_prev_, prev_dtheta_, prev_dvel_, prev_v_n_, f_n_, cached_lat_, cached_h_, rm_, rn_, g_n_,
+          w_ie_n_, k1_, k2_};
+}
+
+void Strapdown::restore(const Snapshot& s) {
+  state_ = s.state;
+  vertical_ = s.vertical;
+  have_prev_ = s.have_prev;
+  prev_dtheta_ = s.prev_dtheta;
+  prev_dvel_ = s.prev_dvel;
+  prev_v_n_ = s.prev_v_n;
+  f_n_ = s.f_n;
+  cached_lat_ = s.cached_lat;
+  cached_h_ = s.cached_h;
+  rm_ = s.rm;
+  rn_ = s.rn;
+  g_n_ = s.g_n;
+  w_ie_n_ = s.w_ie_n;
+  k1_ = s.k1;
+  k2_ = s.k2;
+}
+
 }  // namespace rins::nav

@@ -46,6 +46,22 @@ class Strapdown {
   /// Specific force in n of the last update (m/s^2), for error models.
   const Eigen::Vector3d& f_n() const { return f_n_; }
 
+  /// Everything the mechanization holds: the state, the vertical channel and its gains, the
+  /// previous increments and the Earth cache, to save and restore it exactly.
+  struct Snapshot {
+    NavState state;
+    VerticalChannel vertical;
+    bool have_prev = false;
+    Eigen::Vector3d prev_dtheta = Eigen::Vector3d::Zero(), prev_dvel = Eigen::Vector3d::Zero();
+    Eigen::Vector3d prev_v_n = Eigen::Vector3d::Zero(), f_n = Eigen::Vector3d::Zero();
+    double cached_lat = 0.0, cached_h = 0.0, rm = 0.0, rn = 0.0;
+    Eigen::Vector3d g_n = Eigen::Vector3d::Zero(), w_ie_n = Eigen::Vector3d::Zero();
+    double k1 = 0.0, k2 = 0.0;
+  };
+  Snapshot snapshot() const;
+  /// Overwrite everything with `s` (no Earth re-evaluation: the cache is taken as saved).
+  void restore(const Snapshot& s);
+
  private:
   void refresh_earth();
 

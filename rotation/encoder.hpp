@@ -25,6 +25,24 @@ class EncoderDifferentiator {
   bool push(double t, double enc_x, double enc_z, EncoderRates& out);
   void reset() { n_ = 0; }
 
+  /// Everything the differentiator remembers, to save and restore it exactly.
+  struct Snapshot {
+    int n = 0;
+    double t_prev = 0.0, ux = 0.0, uz = 0.0, wx_prev = 0.0, wz_prev = 0.0, dt_prev = 0.0, rx_end = 0.0, rz_end = 0.0;
+  };
+  Snapshot snapshot() const { return {n_, t_prev_, ux_, uz_, wx_prev_, wz_prev_, dt_prev_, rx_end_, rz_end_}; }
+  void restore(const Snapshot& s) {
+    n_ = s.n;
+    t_prev_ = s.t_prev;
+    ux_ = s.ux;
+    uz_ = s.uz;
+    wx_prev_ = s.wx_prev;
+    wz_prev_ = s.wz_prev;
+    dt_prev_ = s.dt_prev;
+    rx_end_ = s.rx_end;
+    rz_end_ = s.rz_end;
+  }
+
  private:
   int n_ = 0;
   double t_prev_ = 0.0;

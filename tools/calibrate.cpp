@@ -168,7 +168,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
   const ProgressFn filter_progress = stage(progress, 0.0, f_end);
   while (stream.next()) {
-    stream.guard([&] { f.push(stream.sample()); });
+    if (const filter::PushStatus st = f.push(stream.sample()); !filter::consumed(st))
+      stream.fail(f.refusal_message(st, stream.sample()));
     save();
     states.offer(f, truth_now(), stream.truth());
     if (filter_progress && stream.count() % kProgressEvery == 0) filter_progress(stream.fraction());

@@ -16,7 +16,12 @@ void BM_CalibrationFilter(benchmark::State& state) {
   std::size_t processed = 0;
   for (auto _ : state) {
     rins::filter::CalibrationFilter f(cfg, r.x0, r.first, r.scenario.prior, r.scenario.sim.site.position);
-    for (const auto& s : r.samples) f.push(s);
+    bool ok = true;
+    for (const auto& s : r.samples) ok &= rins::filter::consumed(f.push(s));
+    if (!ok) {
+      state.SkipWithError("the filter refused a sample");
+      break;
+    }
     benchmark::DoNotOptimize(f.covariance());
     processed += r.samples.size();
   }

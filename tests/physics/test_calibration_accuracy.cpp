@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "support/run_support.hpp"
 
@@ -182,36 +184,48 @@ TEST(Calibration, BadSamplesAreRefusedWithoutSideEffects) {
   filter::CalibrationFilter f(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
   models::ImuSample sample;
   models::TruthState truth;
-  for (int k = 0; k < 100 && sim.next(sample, truth); ++k) f.push(sample);
+  for (int k = 0; k < 100 && sim.next(sample, truth); ++k) ASSERT_EQ(f.push(sample), filter::PushStatus::Ok);
   const filter::Matrix P = f.covariance();
   const nav::NavState x = f.nav_state();
   const filter::FilterStats st = f.stats();
+  const std::vector<std::uint8_t> snapshot = f.save();
   auto unchanged = [&] {
     EXPECT_TRUE(f.covariance() == P);
     EXPECT_TRUE(f.nav_state().q_s_n.coeffs() == x.q_s_n.coeffs());
     EXPECT_TRUE(f.nav_state().v_n == x.v_n);
     EXPECT_EQ(f.nav_state().t, x.t);
     EXPECT_EQ(f.stats().samples, st.samples);
+    EXPECT_TRUE(f.save() == snapshot);  // every member, bit for bit
   };
   models::ImuSample bad = sample;
   bad.t += 0.05;
   bad.dvel.y() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(f.push(bad), std::invalid_argument);
+  EXPECT_EQ(f.push(bad), filter::PushStatus::NonFiniteSample);
+  EXPECT_EQ(f.refusal_message(filter::PushStatus::NonFiniteSample, bad),
+            "calibration filter: sample at t = " + std::to_string(bad.t) + " has a non-finite value");
   unchanged();
   bad = sample;
   bad.t += 0.05;
   bad.enc_z = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(f.push(bad), std::invalid_argument);
+  EXPECT_EQ(f.push(bad), filter::PushStatus::NonFiniteSample);
   unchanged();
   bad = sample;  // same time again
-  EXPECT_THROW(f.push(bad), std::invalid_argument);
+  EXPECT_EQ(f.push(bad), filter::PushStatus::TimeNotIncreasing);
+  EXPECT_EQ(f.refusal_message(filter::PushStatus::TimeNotIncreasing, bad),
+            "calibration filter: time does not increase (" + std::to_string(bad.t) + " after " +
+                std::to_string(sample.t) + ")");
   unchanged();
   bad.t -= 0.05;  // backwards
-  EXPECT_THROW(f.push(bad), std::invalid_argument);
+  EXPECT_EQ(f.push(bad), filter::PushStatus::TimeNotIncreasing);
   unchanged();
+  // the exception-raising wrapper for offline callers carries the same message
+  EXPECT_THROW(filter::push_or_throw(f, bad), std::invalid_argument);
+  unchanged();
+  EXPECT_STREQ(filter::to_string(filter::PushStatus::TimeNotIncreasing), "time not increasing");
   // and it goes on normally afterwards
   ASSERT_TRUE(sim.next(sample, truth));
-  EXPECT_NO_THROW(f.push(sample));
+  EXPECT_EQ(f.push(sample), filter::PushStatus::Ok);
+  EXPECT_EQ(f.stats().samples, st.samples + 1);
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ inline CalibrationRun run_calibration(const config::Scenario& s,
   models::ImuSample sample;
   models::TruthState truth;
   while (sim.next(sample, truth)) {
-    f.push(sample);
+    filter::push_or_throw(f, sample);
     if (observe) observe(FilterEpoch{sample, truth, f});
   }
   run.final = f.estimate();

@@ -48,13 +48,15 @@ TEST(NoAllocation, PushAllocatesNothing) {
 
     const long before = g_allocations.load();
     Eigen::internal::set_is_malloc_allowed(false);
-    for (const auto& x : samples) f.push(x);
+    std::size_t refused = 0;
+    for (const auto& x : samples) refused += !filter::consumed(f.push(x));
     const filter::Estimate e = f.estimate();
     Eigen::internal::set_is_malloc_allowed(true);
     const long during = g_allocations.load() - before;
     std::printf("[measured] %zu samples pushed (covariance rate %g Hz): %ld heap allocations\n", samples.size(),
                 prop_rate, during);
     EXPECT_EQ(during, 0);
+    EXPECT_EQ(refused, 0u);
     EXPECT_GT(f.stats().zupt_accepted, 0u);
     EXPECT_TRUE(e.sigma.allFinite());
   }
