@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <vector>
 
@@ -60,6 +61,78 @@ TEST(NoAllocation, PushAllocatesNothing) {
     EXPECT_GT(f.stats().zupt_accepted, 0u);
     EXPECT_TRUE(e.sigma.allFinite());
   }
+}
+
+// The host-facing calls allocate nothing either, also when they refuse an input: the stationarity
+// flag, velocity and position fixes (accepted, gated out, refused), refused samples (NaN, time
+// not increasing) and a sample that makes the covariance unhealthy.
+TEST(NoAllocation, HostCallsAndRefusalsAllocateNothing) {
+  config::Scenario s = load_shipped("zhang2015");
+  s.sim.duration_s = 700.0;  // the first flip
+  s.sim.bump = models::BaseMotion{300.0, 10.0, 0.5, 0.2, Eigen::Vector3d(1.0, 0.0, 0.0)};
+  models::Simulator sim(s.sim);
+  std::vector<models::ImuSample> samples;
+  std::vector<models::TruthState> truths;
+  models::ImuSample sample;
+  models::TruthState truth;
+  while (sim.next(sample, truth)) {
+    samples.push_back(sample);
+    truths.push_back(truth);
+  }
+  filter::CalibrationFilter f(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
+  filter::CalibrationFilter broken(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  models::ImuSample nan_sample = samples[0];
+  nan_sample.dtheta.x() = nan;
+  models::ImuSample huge = samples[0], huge_next = samples[1];
+  huge.dvel.setConstant(1e300);  // finite, but overflows the covariance at the next propagation
+  huge_next.dvel.setConstant(1e300);
+  models::Geodetic far = s.sim.site.position;
+  far.height_m += 100.0;
+
+  std::size_t refused = 0, applied = 0, gated = 0;
+  bool nan_refused = true, time_refused = true, invalid_refused = true;
+  filter::PushStatus unhealthy = filter::PushStatus::Ok;
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const double t = samples[k].t;
+    const bool moving = t >= 299.5 && t <= 310.5;
+    f.set_stationary(!moving);
+    refused += !filter::consumed(f.push(samples[k]));
+    if (k % 2 == 1 && moving) applied += filter::applied(f.update_velocity(truths[k].v_n, Eigen::Vector3d::Constant(0.01)));
+    if (k % 20 == 0) applied += filter::applied(f.update_position(truths[k].position, Eigen::Vector3d::Constant(0.1)));
+    if (k == 1000) {
+      nan_sample.t = t + 0.01;
+      nan_refused &= f.push(nan_sample) == filter::PushStatus::NonFiniteSample;
+      time_refused &= f.push(samples[k]) == filter::PushStatus::TimeNotIncreasing;
+      invalid_refused &= f.update_velocity(Eigen::Vector3d::Constant(nan), Eigen::Vector3d::Constant(0.01)) ==
+                         filter::UpdateStatus::NonFiniteInput;
+      invalid_refused &= f.update_position(truths[k].position, Eigen::Vector3d::Zero()) == filter::UpdateStatus::InvalidSigma;
+      gated += f.update_position(far, Eigen::Vector3d::Constant(0.1)) == filter::UpdateStatus::GateRejected;
+    }
+  }
+  const filter::PushStatus huge_status = broken.push(huge);  // no covariance epoch yet at 10 Hz
+  unhealthy = broken.push(huge_next);
+  const filter::Estimate e = f.estimate();
+  Eigen::internal::set_is_malloc_allowed(true);
+  const long during = g_allocations.load() - before;
+  std::printf("[measured] %zu samples, %zu fixes applied, refusals and an unhealthy covariance (%s): %ld heap allocations\n",
+              samples.size(), applied, filter::to_string(unhealthy), during);
+  EXPECT_EQ(during, 0);
+  EXPECT_EQ(refused, 0u);
+  EXPECT_TRUE(nan_refused);
+  EXPECT_TRUE(time_refused);
+  EXPECT_TRUE(invalid_refused);
+  EXPECT_EQ(gated, 1u);
+  EXPECT_GT(applied, 100u);
+  EXPECT_TRUE(filter::consumed(huge_status));
+  EXPECT_EQ(unhealthy, filter::PushStatus::CovarianceUnhealthy);
+  EXPECT_TRUE(broken.last_health().failed);
+  EXPECT_GT(f.stats().zupt_not_stationary, 100u);
+  EXPECT_EQ(f.stats().health_failures, 0u) << f.health_message();
+  EXPECT_TRUE(e.sigma.allFinite());
+  std::printf("[measured] the unhealthy record: %s\n", broken.health_message().c_str());
 }
 
 }  // namespace
