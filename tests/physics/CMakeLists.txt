@@ -1,2 +1,3 @@
 rins_add_test(test_navigation_physics test_navigation_physics.cpp)
 rins_add_test(test_calibration_accuracy test_calibration_accuracy.cpp)
+rins_add_test(test_filter_host_api test_filter_host_api.cpp)
