@@ -23,7 +23,7 @@ esac
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake libeigen3-dev libgeographiclib-dev libsuitesparse-dev libyaml-cpp-dev
-  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev)
+  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,51 @@
+# tools/python: the Python module `rins` (pybind11), built into build/python so that
+# PYTHONPATH=build/python python3 -c "import rins" works. Skipped, with a message, when
+# Python 3 (interpreter and headers) or pybind11 is missing.
+# The system's Python first (Debian's python3-dev and python3-numpy), not one earlier on PATH;
+# -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the bindings and their tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(NOT Python3_FOUND)
+  message(STATUS "rins: Python 3 with its headers not found (python3-dev): the Python bindings are not built")
+  return()
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "rins: pybind11 not found (pybind11-dev): the Python bindings are not built")
+  return()
+endif()
+message(STATUS "rins: Python bindings with pybind11 ${pybind11_VERSION} for Python ${Python3_VERSION}")
+
+set(RINS_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
+pybind11_add_module(rins_python MODULE
+  rins_module.cpp
+  bind_scenario.cpp
+  bind_simulator.cpp
+  bind_filter.cpp
+  bind_smoother.cpp)
+set_target_properties(rins_python PROPERTIES OUTPUT_NAME rins LIBRARY_OUTPUT_DIRECTORY ${RINS_PYTHON_DIR})
+target_link_libraries(rins_python PRIVATE rins_tools_lib)
+target_compile_options(rins_python PRIVATE ${RINS_WARNINGS})
+target_compile_definitions(rins_python PRIVATE RINS_VERSION="${PROJECT_VERSION}")
+
+if(RINS_BUILD_TESTS)
+  set(RINS_PYTHON_TESTS ${PROJECT_SOURCE_DIR}/tests/python)
+  add_test(NAME python_import COMMAND ${Python3_EXECUTABLE} -c "import rins; print(rins.__version__)")
+  add_test(NAME python_bindings
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_bindings
+    WORKING_DIRECTORY ${RINS_PYTHON_TESTS})
+  add_test(NAME python_smooth_vs_cli
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_smooth_cli
+    WORKING_DIRECTORY ${RINS_PYTHON_TESTS})
+  add_test(NAME python_calibrate_vs_cli
+    COMMAND ${Python3_EXECUTABLE} -m unittest -v test_calibrate_cli
+    WORKING_DIRECTORY ${RINS_PYTHON_TESTS})
+  set(env PYTHONPATH=${RINS_PYTHON_DIR} RINS_CLI=$<TARGET_FILE:rins> RINS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+    RINS_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/test_out)
+  set_tests_properties(python_import python_bindings PROPERTIES ENVIRONMENT "${env}" LABELS quick TIMEOUT 120)
+  set_tests_properties(python_smooth_vs_cli python_calibrate_vs_cli PROPERTIES ENVIRONMENT "${env}" LABELS long
+    TIMEOUT 1800)
+endif()

@@ -1,0 +1,148 @@
+// rins.CalibrationFilter: the online calibration filter, built from a scenario as
+// `rins calibrate` builds it.
+
+#include <memory>
+#include <optional>
+
+#include "convert.hpp"
+#include "filter/calibration_filter.hpp"
+#include "filter/offline/report.hpp"
+#include "tools/csv.hpp"
+#include "tools/pipeline.hpp"
+
+namespace rins::python {
+namespace {
+
+using L = filter::DefaultLayout;
+
+/// Pushes one sample into the filter. Returns the reason when the filter refused it (it is then
+/// left as it was), nothing when it took it. The one place that knows how push() reports a
+/// refusal; runs without the GIL.
+std::optional<std::string> push_one(filter::CalibrationFilter& f, const models::ImuSample& sample) {
+  try {
+    f.push(sample);
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+
+py::list state_names() {
+  py::list names;
+  for (const auto& n : L::state_names) names.append(py::str(std::string(n)));
+  return names;
+}
+
+class FilterBinding {
+ public:
+  FilterBinding(const config::Scenario& scenario, const models::ImuSample& first)
+      : f_(std::make_unique<filter::CalibrationFilter>(scenario.filter, tools::initial_nav_state(scenario, first),
+                                                       first, scenario.prior, scenario.sim.site.position)) {}
+
+  std::size_t push(const DoubleArray& t, const DoubleArray& dtheta, const DoubleArray& dvel, const DoubleArray& enc) {
+    const auto n = static_cast<std::size_t>(t.ndim() == 1 ? t.shape(0) : 0);
+    check_shape(t, "t", n, 0);
+    check_shape(dtheta, "dtheta", n, 3);
+    check_shape(dvel, "dvel", n, 3);
+    check_shape(enc, "enc", n, 2);
+    std::size_t i = 0;
+    std::optional<std::string> refused;
+    models::ImuSample sample;
+    {
+      py::gil_scoped_release release;
+      for (; i < n; ++i) {
+        sample = sample_at(t.data(), dtheta.data(), dvel.data(), enc.data(), i);
+        if ((refused = push_one(*f_, sample))) break;
+      }
+    }
+    if (refused)
+      throw py::value_error("row " + std::to_string(i) + " (t = " + tools::format_double(sample.t) +
+                            " s): " + *refused + " (the filter took the rows before it and is as after them)");
+    return n;
+  }
+
+  void push_sample(const models::ImuSample& sample) {
+    if (const auto refused = push_one(*f_, sample))
+      throw py::value_error("t = " + tools::format_double(sample.t) + " s: " + *refused);
+  }
+
+  py::dict estimate() const {
+    const filter::Estimate e = f_->estimate();
+    py::dict d;
+    d["t"] = e.t;
+    d["calibration"] = parameters_dict(e.calibration);
+    d["residual"] = filter::CalibrationVector(filter::estimated_residual(e, f_->prior()));
+    d["sigma"] = e.sigma;
+    d["error_state"] = e.error_state;
+    d["state_names"] = state_names();
+    return d;
+  }
+
+  py::dict stats() const {
+    const filter::FilterStats& s = f_->stats();
+    py::dict d;
+    d["samples"] = s.samples;
+    d["propagations"] = s.propagations;
+    d["zupt_accepted"] = s.zupt_accepted;
+    d["zupt_rejected"] = s.zupt_rejected;
+    d["zupt_skipped"] = s.zupt_skipped;
+    d["position_accepted"] = s.position_accepted;
+    d["position_rejected"] = s.position_rejected;
+    d["health_failures"] = s.health_failures;
+    d["last_zupt_t"] = s.last_zupt_t;
+    d["last_zupt_nis"] = s.last_zupt_nis;
+    d["last_zupt_innovation"] = s.last_zupt_innovation;
+    d["last_zupt_accepted"] = s.last_zupt_accepted;
+    d["log_likelihood"] = s.log_likelihood;
+    return d;
+  }
+
+  filter::Matrix covariance() const { return f_->covariance(); }
+  py::dict nav_state() const { return nav_state_dict(f_->nav_state()); }
+  py::dict prior() const { return parameters_dict(f_->prior()); }
+  std::string health_message() const { return f_->health_message(); }
+
+ private:
+  std::unique_ptr<filter::CalibrationFilter> f_;
+};
+
+}  // namespace
+
+void bind_filter(py::module_& m) {
+  py::class_<FilterBinding>(m, "CalibrationFilter",
+                            "The online calibration filter (closed-loop error-state EKF with ZUPTs) built from a "
+                            "scenario as `rins calibrate` builds it: the initial navigation state from the site, "
+                            "the first sample's encoder angles and nav.initial; the scenario's prior as the "
+                            "compensation; the filter section as its settings.")
+      .def(py::init<const config::Scenario&, const models::ImuSample&>(), py::arg("scenario"),
+           py::arg("first_sample"),
+           "first_sample: the initial epoch t0 (row 0 of a log: ImuSample.from_log(log)). Raises ValueError on "
+           "an impossible filter configuration.")
+      .def("push", &FilterBinding::push, py::arg("t"), py::arg("dtheta"), py::arg("dvel"), py::arg("enc"),
+           "Push every row, in order: t (N,) s, increasing, after the first sample's; dtheta (N,3) rad and "
+           "dvel (N,3) m/s, increments over (t - dt, t], frame s; enc (N,2) encoder angles (x, z), rad. "
+           "Returns N. Raises ValueError at the first row the filter refuses (non-finite value, time not "
+           "increasing): the rows before it stay pushed. Runs without the GIL.")
+      .def("push_sample", &FilterBinding::push_sample, py::arg("sample"), "Push one ImuSample.")
+      .def("estimate", &FilterBinding::estimate,
+           "The estimate now, a dict: t s; calibration: the values the compensation now uses (gyro_bias (3,) "
+           "rad/s, accel_bias (3,) m/s^2, beta_ax, beta_ay rad, lever_arm (3,3) m: row i the position of "
+           "accelerometer x, y, z in s relative to the rotation centre, ... all ImuParameters); residual (12,): "
+           "the estimated calibration states relative to the prior (SI, order calibration_state_names); sigma "
+           "(21,): sqrt(diag P), SI, order state_names (attitude rad ENU, velocity m/s ENU, position m ENU, "
+           "then the calibration states); error_state (21,): not yet fed back (zero in closed loop); "
+           "state_names.")
+      .def("covariance", &FilterBinding::covariance, "P (21,21) of the error state, SI, order state_names.")
+      .def("stats", &FilterBinding::stats,
+           "Counters of the run: samples, propagations, zupt_accepted / rejected (gate) / skipped (ramp kinks), "
+           "health_failures, the last ZUPT (t s, NIS, innovation m/s) and the innovation log-likelihood.")
+      .def("nav_state", &FilterBinding::nav_state,
+           "The filter's navigation state: t s, q_s_n (4,) wxyz s -> ENU, v_n (3,) m/s, lat_rad, lon_rad, height_m.")
+      .def_property_readonly("prior", &FilterBinding::prior, "the scenario's prior calibration (a copy)")
+      .def_property_readonly("health_message", &FilterBinding::health_message,
+                             "the last failed covariance health check, empty when none failed")
+      .def_property_readonly_static("state_names", [](const py::object&) { return state_names(); },
+                                    "names of the 21 error states, layout order");
+}
+
+}  // namespace rins::python
