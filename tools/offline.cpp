@@ -65,7 +65,7 @@ SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& so
     std::size_t n = 0;
     while (stream.next()) {
       stream.guard([&] { sink(stream.sample()); });
-      if (progress && ++n % kProgressEvery == 0) progress(std::min(1.0, (pass + stream.fraction()) / passes));
+      if (++n % kProgressEvery == 0 && progress) progress(std::min(1.0, (pass + stream.fraction()) / passes));
     }
     out.samples = n;
     out.t1 = stream.sample().t;
