@@ -45,7 +45,7 @@ if(RINS_BUILD_TESTS)
     WORKING_DIRECTORY ${RINS_PYTHON_TESTS})
   set(env PYTHONPATH=${RINS_PYTHON_DIR} RINS_CLI=$<TARGET_FILE:rins> RINS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     RINS_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/test_out)
-  set_tests_properties(python_import python_bindings PROPERTIES ENVIRONMENT "${env}" LABELS quick TIMEOUT 120)
-  set_tests_properties(python_smooth_vs_cli python_calibrate_vs_cli PROPERTIES ENVIRONMENT "${env}" LABELS long
-    TIMEOUT 1800)
+  # The comparisons with the CLI run the CLI as well; each takes seconds.
+  set_tests_properties(python_import python_bindings python_smooth_vs_cli python_calibrate_vs_cli PROPERTIES
+    ENVIRONMENT "${env}" LABELS quick TIMEOUT 600)
 endif()
