@@ -232,6 +232,16 @@ void CalibrationFilter::propagate() {
   check(HealthStage::Propagation);
 }
 
+// The compensated velocity of O carries (ω̂ − ω) × r of each accelerometer, ω̂ the gimbal rate
+// extrapolated from the encoders to the sample (rotation/encoder.hpp): exact while the angular
+// acceleration α is constant, off by about ¼ Δα dt for a sample after a jump Δα (a ramp of a
+// turn starting or ending) — 0.15 mm/s for a 30°/s² flip at 20 Hz and a 25 mm arm, 150 times
+// the shipped ZUPT σ — and the error model predicts the lever-arm effect with the same ω̂, so
+// such a ZUPT also mis-scales the lever-arm estimate (with ZUPTs at every sample: lever-arm NEES
+// 219 over 50 runs). The ZUPT of a sample where the estimated α of a gimbal changed by more than
+// zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
+// kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
+// the same terms.
 bool CalibrationFilter::compensation_unreliable() const {
   if (!(cfg_.zupt_skip_accel_jump_rad_s2 > 0.0)) return false;
   const rotation::GimbalState& now = nav_.last_encoder().at_end;
@@ -532,6 +542,8 @@ class Reader {
 
 }  // namespace
 
+// Not saved: step_ and scratch_ (scratch space, written in full before every read) and observer_
+// (a pointer into the host; a restored filter has none). The configuration (cfg_) precedes these.
 template <class A, class Self>
 void CalibrationFilter::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, ErrorStepBuilder::Snapshot& steps) {
   a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.comp_terms_, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,

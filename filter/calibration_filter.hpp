@@ -61,9 +61,10 @@ struct FilterConfig {
   double propagation_rate_hz = 10.0;  ///< covariance propagation; 0 = every sample
   double zupt_rate_hz = 10.0;         ///< ZUPT updates; 0 = every sample
   double zupt_sigma_m_s = 1e-4;       ///< σ of each ZUPT component
-  double gate_chi2 = 16.27;           ///< NIS threshold of a ZUPT (3 dof; 16.27 = 99.9 %); 0 = no gate
+  /// NIS threshold of a ZUPT and, by default, of an external fix (3 dof; 16.27 = 99.9 %); 0 = no gate
+  double gate_chi2 = 16.27;
   /// A ZUPT is skipped at a sample where the encoder-derived angular acceleration of a gimbal
-  /// jumped by more than this (rad/s²; 0 = never skip): see CalibrationFilter.
+  /// jumped by more than this (rad/s²; 0 = never skip): see compensation_unreliable() in the .cpp.
   double zupt_skip_accel_jump_rad_s2 = std::numbers::pi / 180.0;  // 1°/s²
   bool known_position = false;        ///< also update with the surveyed position of O
   double position_sigma_m = 0.01;
@@ -195,7 +196,8 @@ class CalibrationFilter {
   void set_stationary(bool stationary) noexcept { stationary_ = stationary; }
   bool stationary() const noexcept { return stationary_; }
 
-  /// Gate value meaning "use cfg.gate_chi2" for the fixes below; 0 disables the gate.
+  /// Gate value meaning "use cfg.gate_chi2" for the fixes below (so does any negative value);
+  /// 0 disables the gate.
   static constexpr double kConfigGate = -1.0;
   /// External velocity fix: the velocity of the rotation centre O relative to the Earth, ENU,
   /// m/s, with independent σ per component (m/s, > 0), valid at the time of the last pushed
@@ -276,17 +278,9 @@ class CalibrationFilter {
   bool stationary_ = true;
   NavRows scratch_;
   double t_last_;
-  // The compensated velocity of O carries (ω̂ − ω) × r of each accelerometer, ω̂ the gimbal rate
-  // extrapolated from the encoders to the sample (rotation/encoder.hpp): exact while the angular
-  // acceleration α is constant, off by about ¼ Δα dt for a sample after a jump Δα (a ramp of a
-  // turn starting or ending) — 0.15 mm/s for a 30°/s² flip at 20 Hz and a 25 mm arm, 150 times
-  // the shipped ZUPT σ — and the error model predicts the lever-arm effect with the same ω̂, so
-  // such a ZUPT also mis-scales the lever-arm estimate (with ZUPTs at every sample: lever-arm NEES
-  // 219 over 50 runs). The ZUPT of a sample where the estimated α of a gimbal changed by more than
-  // zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
-  // kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
-  // the same terms.
-  rotation::GimbalState gimbal_before_;  // the encoder estimates of the previous sample
+  // The encoder estimates of the previous sample, for the ZUPT skip rule (compensation_unreliable
+  // in the .cpp explains it).
+  rotation::GimbalState gimbal_before_;
 };
 
 /// push() for callers outside the real-time path that want the old exception: throws
