@@ -70,6 +70,20 @@ Vector continuous_noise(const FilterConfig& cfg) {
   return q;
 }
 
+CalibrationVector calibration_residual(const models::ImuParameters& v, const models::ImuParameters& p) {
+  Vector r = Vector::Zero();
+  seg<L::gyro_bias>(r) = v.gyro_bias - p.gyro_bias;
+  seg<L::accel_bias>(r) = v.accel_bias - p.accel_bias;
+  seg<L::dbeta>(r) = Eigen::Vector2d(v.install.beta_ax - p.install.beta_ax, v.install.beta_ay - p.install.beta_ay);
+  seg<L::lever_y>(r) = (v.lever_arm[1] - p.lever_arm[1]).tail<2>();
+  seg<L::lever_z>(r) = (v.lever_arm[2] - p.lever_arm[2]).tail<2>();
+  return r.tail<L::kCal>();
+}
+
+CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior) {
+  return calibration_residual(estimate.calibration, prior) + estimate.error_state.tail<L::kCal>();
+}
+
 void apply_correction(const Vector& dx, nav::NavState& x, models::ImuParameters& c) {
   // C_true = exp([φ]×) C_computed
   x.q_s_n = (rotation::rotvec_to_quat(seg<L::att>(dx)) * x.q_s_n).normalized();
@@ -256,7 +270,10 @@ bool CalibrationFilter::zupt() {
   stats_.last_zupt_innovation = r;
   stats_.last_zupt_accepted = o.accepted;
   if (observer_) observer_->on_zupt(t_last_, nav_.state().v_n, cfg_.zupt_sigma_m_s, o.accepted);
-  if (o.accepted) stats_.log_likelihood -= 0.5 * (o.nis + o.log_det_S + 3.0 * std::log(2.0 * std::numbers::pi));
+  if (o.accepted) {
+    stats_.log_likelihood -= 0.5 * (o.nis + o.log_det_S + 3.0 * std::log(2.0 * std::numbers::pi));
+    stats_.zupt_nis_sum += o.nis;
+  }
   (o.accepted ? stats_.zupt_accepted : stats_.zupt_rejected)++;
   if (o.accepted) check(HealthStage::Zupt);
   return o.accepted;
@@ -367,7 +384,7 @@ namespace rins::filter {
 namespace {
 
 constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
 
 [[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
@@ -429,7 +446,7 @@ template <class A, Is<FilterStats> T> void io(A& a, T& s) {
   a(s.samples, s.propagations, s.zupt_accepted, s.zupt_rejected, s.zupt_skipped, s.zupt_not_stationary,
     s.position_accepted, s.position_rejected, s.velocity_fix_accepted, s.velocity_fix_rejected,
     s.position_fix_accepted, s.position_fix_rejected, s.health_failures, s.last_zupt_t, s.last_zupt_nis,
-    s.last_zupt_innovation, s.last_zupt_accepted, s.log_likelihood);
+    s.last_zupt_innovation, s.last_zupt_accepted, s.log_likelihood, s.zupt_nis_sum);
 }
 template <class A, Is<HealthRecord> T> void io(A& a, T& h) { a(h.failed, h.where, h.t, h.non_finite, h.non_positive_diagonal); }
 template <class A, Is<ProcessNoise> T> void io(A& a, T& n) {

@@ -86,6 +86,13 @@ Vector continuous_noise(const FilterConfig& cfg);
 /// a navigation state and a compensation: the closed-loop feedback.
 void apply_correction(const Vector& dx, nav::NavState& state, models::ImuParameters& calibration);
 
+/// The calibration states of the layout, in layout order (SI).
+using CalibrationVector = Eigen::Matrix<double, Layout::kCal, 1>;
+
+/// The residual `value − prior` of every calibration state (gyro drift, accelerometer bias,
+/// Δβ_ax, Δβ_ay, lever arms of y and z about X), in layout order, SI.
+CalibrationVector calibration_residual(const models::ImuParameters& value, const models::ImuParameters& prior);
+
 /// Outcome of CalibrationFilter::push().
 enum class PushStatus : std::uint8_t {
   Ok,                   ///< sample consumed; every covariance check passed
@@ -155,6 +162,8 @@ struct FilterStats {
   /// Σ over accepted ZUPTs of −½ (rᵀS⁻¹r + log det S + 3 log 2π): the innovation log-likelihood
   /// (prediction-error decomposition) of the run so far.
   double log_likelihood = 0.0;
+  /// Σ of the NIS of the accepted ZUPTs (for the model verdict: its mean is 3 when the model fits)
+  double zupt_nis_sum = 0.0;
 };
 
 /// Calibration estimates at one instant: the values the compensation now uses and the σ of
@@ -165,6 +174,10 @@ struct Estimate {
   Vector sigma;                       ///< √diag(P), SI, layout order
   Vector error_state;                 ///< δx not yet fed back (zero in closed loop)
 };
+
+/// The estimated residuals: compensated values − prior, plus the part of the error state not
+/// yet fed back (zero in closed loop).
+CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior);
 
 /// Sees the filter's linear model as it runs (for the offline smoothers): every covariance step
 /// and every ZUPT with its measurement z = v̂ of O (the true velocity being zero). External

@@ -71,8 +71,6 @@ std::vector<Record> read_all(const std::string& path, CsvReaderOptions options) 
 
 }  // namespace
 
-std::span<const std::string_view> imu_log_columns() { return kImuColumns; }
-std::span<const std::string_view> truth_columns() { return kTruthColumns; }
 std::span<const std::string_view> nav_columns(bool with_errors) {
   return std::span<const std::string_view>(kNavColumns).first(with_errors ? kNavColumns.size() : kNavStateColumns);
 }

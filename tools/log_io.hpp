@@ -36,9 +36,7 @@
 
 namespace rins::tools {
 
-/// Column names, in file order.
-std::span<const std::string_view> imu_log_columns();
-std::span<const std::string_view> truth_columns();
+/// Column names of nav.csv, in file order.
 std::span<const std::string_view> nav_columns(bool with_errors);
 
 // ---- IMU log --------------------------------------------------------------------------------

@@ -32,21 +32,6 @@ Eigen::Matrix2d polar_map(LeverArm which) {
 
 }  // namespace
 
-CalibrationVector calibration_residual(const models::ImuParameters& v, const models::ImuParameters& p) {
-  CalibrationVector r;
-  r.segment<3>(cal<L::gyro_bias>()) = v.gyro_bias - p.gyro_bias;
-  r.segment<3>(cal<L::accel_bias>()) = v.accel_bias - p.accel_bias;
-  r[cal<L::dbeta>(0)] = v.install.beta_ax - p.install.beta_ax;
-  r[cal<L::dbeta>(1)] = v.install.beta_ay - p.install.beta_ay;
-  r.segment<2>(cal<L::lever_y>()) = (v.lever_arm[1] - p.lever_arm[1]).tail<2>();
-  r.segment<2>(cal<L::lever_z>()) = (v.lever_arm[2] - p.lever_arm[2]).tail<2>();
-  return r;
-}
-
-CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior) {
-  return calibration_residual(estimate.calibration, prior) + estimate.error_state.tail<L::kCal>();
-}
-
 CalibrationVector true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior) {
   models::ImuParameters t = truth.parameters;
   if (truth.gyro_bias) t.gyro_bias = *truth.gyro_bias;

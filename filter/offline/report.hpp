@@ -22,13 +22,6 @@
 
 namespace rins::filter {
 
-/// The calibration states of the layout, in layout order (SI).
-using CalibrationVector = Eigen::Matrix<double, Layout::kCal, 1>;
-
-/// The residual `value − prior` of every calibration state (gyro drift, accelerometer bias,
-/// Δβ_ax, Δβ_ay, lever arms of y and z about X), in layout order, SI.
-CalibrationVector calibration_residual(const models::ImuParameters& value, const models::ImuParameters& prior);
-
 /// Which accelerometer's lever arm about X.
 enum class LeverArm { Y, Z };
 
@@ -54,9 +47,6 @@ struct CalibrationTruth {
   std::optional<Eigen::Vector3d> gyro_bias, accel_bias;
 };
 
-/// The estimated residuals: compensated values − prior, plus the part of the error state not
-/// yet fed back (zero in closed loop).
-CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior);
 /// The true residuals: true values (with the current biases) − prior.
 CalibrationVector true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior);
 

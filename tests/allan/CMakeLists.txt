@@ -5,3 +5,5 @@ add_test(NAME cli_allan
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_allan.sh $<TARGET_FILE:rins> ${CMAKE_CURRENT_BINARY_DIR}/cli
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_allan PROPERTIES TIMEOUT 600)
+
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

@@ -33,3 +33,5 @@ rins_consistency_cli(cli_observability_one 0 "zhang2015-x-locked"
   observability --config config/zhang2015-x-locked.yaml --duration-s 300 --out ${RINS_CONS_OUT}/observability_one)
 rins_consistency_cli(cli_observability_missing 2 "rins: error: no_such.yaml: configuration file not found"
   observability --config no_such.yaml --out ${RINS_CONS_OUT}/observability_missing)
+
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,3 +11,5 @@ add_test(NAME cli_fit_outputs
   COMMAND bash -c "head -1 fit_periods.csv | grep -q '^period,z_down,' && grep -q '^dbeta_ay,arcsec,' fit.csv && test -s scenario.resolved.yaml"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cli_fit)
 set_tests_properties(cli_fit_outputs PROPERTIES DEPENDS cli_fit)
+
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

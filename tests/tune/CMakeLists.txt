@@ -8,3 +8,5 @@ add_test(NAME cli_tune
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_tune PROPERTIES TIMEOUT 600)
 
+
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

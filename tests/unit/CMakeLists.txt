@@ -5,3 +5,5 @@ rins_add_test(test_no_allocation test_no_allocation.cpp)
 # Eigen's run-time heap guard, in this test's own code only (the libraries are built without it;
 # the test counts every malloc of the process instead).
 target_compile_definitions(test_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

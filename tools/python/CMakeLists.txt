@@ -20,7 +20,9 @@ endif()
 message(STATUS "rins: Python bindings with pybind11 ${pybind11_VERSION} for Python ${Python3_VERSION}")
 
 set(RINS_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
-pybind11_add_module(rins_python MODULE
+# THIN_LTO/LTO off (NO_EXTRAS): a link-time optimization of the whole module gains nothing here
+# and makes the linker warn about serial LTRANS jobs.
+pybind11_add_module(rins_python MODULE NO_EXTRAS
   rins_module.cpp
   bind_scenario.cpp
   bind_simulator.cpp
