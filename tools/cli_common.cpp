@@ -16,16 +16,29 @@ namespace {
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-int report(const char* what, int code) {
+ExitCode report(const char* what, ExitCode code) {
   std::cerr << "rins: error: " << what << '\n';
   return code;
 }
 
 }  // namespace
 
+std::string exit_status_line() {
+  std::string s = "Exit status:";
+  for (const ExitCodeMeaning& e : kExitCodes)
+    if (e.code <= kBadInput) s += std::string(e.code == kOk ? " " : "; ") + std::to_string(e.code) + " " + e.meaning;
+  return s + ".";
+}
+
+std::string exit_status_table() {
+  std::string s = "Exit status:\n";
+  for (const ExitCodeMeaning& e : kExitCodes) s += "  " + std::to_string(e.code) + "  " + e.meaning + "\n";
+  return s;
+}
+
 CLI::App* add_command(CLI::App& app, const std::string& name, const std::string& description) {
   CLI::App* sub = app.add_subcommand(name, description);
-  sub->footer(kExitStatusHelp);
+  sub->footer(exit_status_line());
   return sub;
 }
 
@@ -159,26 +172,26 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help, --version
-    report(e.what(), kExitUsage);
+    report(e.what(), kBadInput);
     std::cerr << "Run 'rins --help' for usage.\n";
-    return kExitUsage;
+    return kBadInput;
   }
   try {
     for (const auto& c : commands)
       if (c.app->parsed()) {
         c.run();
-        return c.status ? c.status() : kExitOk;
+        return c.status ? c.status() : kOk;
       }
     std::cout << app.help();
-    return report("no command given", kExitUsage);
-  } catch (const InputError& e) {
-    return report(e.what(), kExitUsage);
+    return report("no command given", kBadInput);
+  } catch (const InputError& e) {  // bad options and files
+    return report(e.what(), kBadInput);
   } catch (const config::ConfigError& e) {
-    return report(e.what(), kExitUsage);
-  } catch (const std::invalid_argument& e) {
-    return report(e.what(), kExitUsage);
-  } catch (const std::exception& e) {
-    return report(e.what(), kExitFailure);
+    return report(e.what(), kBadInput);
+  } catch (const std::invalid_argument& e) {  // a value the engine refuses (filter, simulator, scheme)
+    return report(e.what(), kBadInput);
+  } catch (const std::exception& e) {  // numerical and runtime failures: std::runtime_error and the rest
+    return report(e.what(), kInternal);
   }
 }
 

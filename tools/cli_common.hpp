@@ -1,7 +1,7 @@
 #pragma once
 // What the `rins` subcommands share: scenario options and their resolution, progress on
-// stderr, and the mapping of failures to exit codes (0 ok, 1 runtime failure, 2 bad usage or
-// bad input; messages read `rins: error: <message>`).
+// stderr, and the mapping of failures to exit codes (tools/exit_codes.hpp; messages read
+// `rins: error: <message>`).
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -14,26 +14,21 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "tools/exit_codes.hpp"
 #include "tools/pipeline.hpp"
 
 namespace rins::tools::cli {
-
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitUsage = 2;
-
-inline constexpr const char* kExitStatusHelp = "Exit status: 0 ok, 1 runtime failure, 2 bad usage or bad input.";
 
 /// The shipped default scenario, relative to the source tree.
 inline constexpr const char* kDefaultScenario = "config/zhang2015.yaml";
 
 /// A subcommand: its CLI11 app and what to do when it is chosen.
 struct Command {
-  Command(CLI::App* a, std::function<void()> r, std::function<int()> s = {})
+  Command(CLI::App* a, std::function<void()> r, std::function<ExitCode()> s = {})
       : app(a), run(std::move(r)), status(std::move(s)) {}
   CLI::App* app = nullptr;
   std::function<void()> run;
-  std::function<int()> status;  ///< the exit status after a successful run (empty: kExitOk)
+  std::function<ExitCode()> status;  ///< the exit status after a successful run (empty: kOk)
 };
 
 /// Adds a subcommand with the common footer.

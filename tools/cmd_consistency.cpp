@@ -19,8 +19,6 @@
 namespace rins::tools::cli {
 namespace {
 
-/// Exit status when a gated check is inconsistent (documented in the help footer).
-constexpr int kExitInconsistent = 3;
 constexpr const char* kNis = "nis";
 constexpr const char* kWhiteness = "whiteness";
 
@@ -88,7 +86,7 @@ Command add_consistency(CLI::App& app) {
     std::string nees_at = "prior";
     double min_fraction = 0.9;
     std::string out = "out/consistency";
-    int exit_code = kExitOk;
+    ExitCode exit_code = kOk;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
@@ -129,8 +127,8 @@ Command add_consistency(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
-  sub->footer(std::string(kExitStatusHelp) +
-              "\nExit status 3: the filter is inconsistent: a gated check has a fraction of epochs inside its 95 % "
+  sub->footer(exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
+              ": the filter is inconsistent: a gated check has a fraction of epochs inside its 95 % "
               "bounds below --min-fraction (for whiteness: of the autocorrelations inside ±1.96/√K).");
   return {
       sub, [opt] {
@@ -217,7 +215,7 @@ Command add_consistency(CLI::App& app) {
         std::string list;
         for (const auto& f : failed) list += (list.empty() ? "" : ", ") + f;
         os << "INCONSISTENT: " << list << " below " << opt->min_fraction << '\n';
-        opt->exit_code = kExitInconsistent;
+        opt->exit_code = kInconsistent;
       },
       [opt] { return opt->exit_code; }};
 }

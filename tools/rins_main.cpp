@@ -10,6 +10,6 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {add_simulate(app), add_navigate(app), add_run(app),
                                          add_calibrate(app), add_fit(app), add_smooth(app), add_allan(app), add_consistency(app), add_observability(app),
                                          add_tune(app)};
-  app.footer(std::string(kExitStatusHelp) + "\nRun 'rins <command> --help' for the options of a command.");
+  app.footer(exit_status_table() + "Run 'rins <command> --help' for the options of a command.");
   return run_main(app, commands, argc, argv);
 }

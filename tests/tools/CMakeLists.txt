@@ -103,3 +103,6 @@ rins_cli_test(cli_smooth_bad_nan 2 "rins: error: .*bad_nan\\.csv:4: column 'dthe
   smooth --log ${RINS_CLI_DATA}/bad_nan.csv --out ${RINS_CLI_OUT}/smooth_bad_nan)
 rins_cli_test(cli_help_calibrate 0 "calibrate +Online calibration filter" --help)
 rins_cli_test(cli_calibrate_help 0 "--states-rate-hz" calibrate --help)
+
+# the table of exit codes in the help, from tools/exit_codes.hpp
+rins_cli_test(cli_help_exit_codes 0 "^  4  reserved" --help)
