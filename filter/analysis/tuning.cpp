@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace rins::filter {
@@ -124,14 +125,26 @@ class Objective {
         if (o_.params[i] == p.param) lp -= 0.5 * std::pow((x[i] - std::log(p.centre)) / p.sigma_ln, 2);
     return lp;
   }
+  /// "name = value, ..." of a point, SI.
+  std::string point(const std::vector<double>& x) const {
+    std::string s;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      s += (i ? ", " : "") + std::string(name(o_.params[i])) + " = " + std::to_string(std::exp(x[i]));
+    return s;
+  }
   /// Evaluates the points (o.threads at a time), reports them in order; returns the objectives.
   std::vector<double> evaluate(const std::vector<std::vector<double>>& xs, const char* stage) {
     std::vector<double> ll(xs.size());
     const std::size_t workers = std::min<std::size_t>(std::max(1, o_.threads), xs.size());
     std::vector<std::exception_ptr> errors(workers);
     auto work = [&](std::size_t w) {
+      std::size_t k = w;
       try {
-        for (std::size_t k = w; k < xs.size(); k += workers) ll[k] = log_likelihood(run_, config(xs[k]));
+        for (; k < xs.size(); k += workers) ll[k] = log_likelihood(run_, config(xs[k]));
+      } catch (const std::exception& e) {  // a failure of the tuning, not of its input
+        errors[w] = std::make_exception_ptr(
+            std::runtime_error(std::string("tune: a filter run failed in the ") + stage + " stage at " + point(xs[k]) +
+                               ": " + e.what()));
       } catch (...) {
         errors[w] = std::current_exception();
       }
@@ -163,7 +176,13 @@ class Objective {
     opt.set_max_objective(
         [](const std::vector<double>& x, std::vector<double>&, void* self) {
           Objective& f = *static_cast<Objective*>(self);
-          const double v = f.evaluate({x}, f.stage_)[0];
+          double v = 0.0;
+          try {
+            v = f.evaluate({x}, f.stage_)[0];
+          } catch (...) {  // NLopt would turn it into its own error: keep it, stop the search
+            f.failure_ = std::current_exception();
+            throw nlopt::forced_stop();
+          }
           return std::isfinite(v) ? v : -1e30;  // model-based methods need a finite value: a very bad point
         },
         this);
@@ -177,8 +196,11 @@ class Objective {
       return describe(opt.optimize(x, fx));
     } catch (const nlopt::roundoff_limited&) {
       return "roundoff limited";
-    } catch (const std::invalid_argument&) {
-      throw;
+    } catch (const nlopt::forced_stop&) {
+      if (failure_) std::rethrow_exception(failure_);
+      throw std::runtime_error(std::string("tune: the ") + stage + " search was stopped");
+    } catch (const std::invalid_argument& e) {  // our bounds, steps or tolerances: not the user's input
+      throw std::runtime_error(std::string("tune: the optimizer failed in the ") + stage + " search: " + e.what());
     } catch (const std::runtime_error& e) {
       return std::string("nlopt failure: ") + e.what();
     }
@@ -194,6 +216,7 @@ class Objective {
   const TuneOptions& o_;
   const std::function<void(const TuneEvaluation&)>& on_evaluation_;
   const char* stage_ = "";
+  std::exception_ptr failure_;  ///< what stopped the search from inside the objective
 };
 
 /// Central-difference stencil of the Hessian over `idx` at x with steps h: f(x ± h_a e_a) for

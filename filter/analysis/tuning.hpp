@@ -128,7 +128,8 @@ struct TuneResult {
 /// over the parameters not at a bound (central differences, each step the conditional σ of the
 /// probe, within [0.002, 0.5]): the Laplace approximation; where −∇² is not positive definite,
 /// the conditional σ = 1/√(−∂²f/∂(ln p)²) of the parameters with a negative curvature. Throws
-/// std::invalid_argument on a parameter whose start is not > 0, or bad options.
+/// std::invalid_argument on a parameter whose start is not > 0, or bad options; std::runtime_error
+/// when a filter run or the optimizer fails during the search.
 TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptions& options,
                 const std::function<void(const TuneEvaluation&)>& on_evaluation = {});
 

@@ -173,8 +173,8 @@ SmoothedStart BatchSmoother::solve(const LinearRun& run) {
   constexpr Eigen::Index kEpoch = kDiag + kY * kY + kY * kC, kLast = kDiag + kY * kC;
   const Eigen::Index nnz = static_cast<Eigen::Index>(K) * kEpoch + kLast + kC * (kC + 1) / 2;
   if (nnz > std::numeric_limits<int>::max())
-    throw std::invalid_argument("batch smoother: " + std::to_string(nnz) +
-                                " non-zeros exceed the 32-bit index range; split the run");
+    throw std::runtime_error("batch smoother: " + std::to_string(nnz) +
+                             " non-zeros exceed the 32-bit index range of the solver; split the run");
   SpMat J(n, n);
   J.resizeNonZeros(nnz);
   int* outer = J.outerIndexPtr();

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "filter/offline/smoother.hpp"
 #include "support/run_support.hpp"
@@ -87,6 +88,26 @@ TEST(Smoothers, IteratedBatchSmootherCalibratesThePaperScenario) {
                 st.analyse_s, st.factorize_s, st.solve_s);
   for (int i = L::kNav; i < L::kSize; ++i)
     EXPECT_LE(std::abs(err_s[i]), 3.0 * sm.sigma[i]) << L::state_names[static_cast<std::size_t>(i)];
+}
+
+TEST(Smoothers, AFailedFactorizationIsARuntimeErrorNotBadInput) {
+  // a zero prior σ on the first attitude state leaves that state without information: J is
+  // singular and CHOLMOD stops at its pivot — a numerical failure (exit 1), not bad input (exit 2)
+  config::Scenario s = load_shipped("zhang2015");
+  s.sim.duration_s = 20.0;
+  filter::LinearRun run = filter::record_run(s.filter, start_of(s), simulate(s));
+  run.P0(0, 0) = 0.0;
+  for (auto method : {filter::BatchSmoother::Method::Supernodal, filter::BatchSmoother::Method::Simplicial}) {
+    filter::BatchSmoother batch(method);
+    try {
+      batch.solve(run);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      ADD_FAILURE() << "std::invalid_argument: " << e.what();
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "batch smoother: CHOLMOD factorization failed");
+    }
+  }
 }
 
 }  // namespace

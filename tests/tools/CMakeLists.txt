@@ -104,5 +104,19 @@ rins_cli_test(cli_smooth_bad_nan 2 "rins: error: .*bad_nan\\.csv:4: column 'dthe
 rins_cli_test(cli_help_calibrate 0 "calibrate +Online calibration filter" --help)
 rins_cli_test(cli_calibrate_help 0 "--states-rate-hz" calibrate --help)
 
+# exit 1 for a failure that is not the input's fault, exit 2 for the input the engine refuses:
+# two variants of the shipped scenario, written at configure time
+file(READ ${PROJECT_SOURCE_DIR}/config/zhang2015.yaml RINS_SHIPPED)
+# an initial attitude σ whose square underflows to 0: valid input, but the batch smoother's normal
+# matrix is then singular and CHOLMOD stops (a numerical failure)
+string(REPLACE "    attitude_arcsec: [10, 10, 60]" "    attitude_arcsec: [1e-200, 10, 60]" RINS_TINY_SIGMA "${RINS_SHIPPED}")
+file(WRITE ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml "${RINS_TINY_SIGMA}")
+rins_cli_test(cli_smooth_factorization_failed 1 "rins: error: batch smoother: CHOLMOD factorization failed"
+  smooth --config ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_tiny_sigma)
+# a random walk on Δβ, which the batch smoother takes as a constant: bad input
+string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" RINS_DBETA_RW "${RINS_SHIPPED}")
+file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
+rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: Δβ and the lever arms must be random constants"
+  smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # the table of exit codes in the help, from tools/exit_codes.hpp
 rins_cli_test(cli_help_exit_codes 0 "^  4  reserved" --help)

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "tune/tune_support.hpp"
 
@@ -92,6 +94,30 @@ TEST(TuneOptions, NamesTruthAndErrors) {
   o.params = {TuneParam::gyro_arw};
   o.priors = {{TuneParam::gyro_arw, -1.0, 0.1}};
   EXPECT_THROW(filter::tune(run, d.truth, o), std::invalid_argument);
+}
+
+TEST(TuneSearch, AFilterFailureInTheSearchIsARuntimeErrorNotBadInput) {
+  // a first step of 800 in ln p: the search's second point is arw = e^785 = inf, which the filter
+  // refuses (std::invalid_argument); NLopt used to pass that on as its own invalid_argument (bad
+  // input, exit 2) — it is a failure of the search (std::runtime_error, exit 1)
+  Short d;
+  d.s.sim.duration_s = 5.0;
+  const filter::TuningRun run = simulate_run(d.s);
+  filter::TuneOptions o;
+  o.params = {TuneParam::gyro_arw};
+  o.bound_decades = 400.0;
+  o.initial_step_ln = 800.0;
+  o.hessian = false;
+  try {
+    filter::tune(run, d.truth, o);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    ADD_FAILURE() << "std::invalid_argument: " << e.what();
+  } catch (const std::runtime_error& e) {
+    std::printf("[measured] %s\n", e.what());
+    EXPECT_EQ(std::string(e.what()).rfind("tune: a filter run failed in the coarse stage at arw = inf: filter: ", 0), 0u)
+        << e.what();
+  }
 }
 
 TEST(TuneSearch, OneParameterAndThePrior) {
