@@ -282,15 +282,22 @@ struct Tally {
 
 }  // namespace
 
-ConsistencyResult run_consistency(const SimulationSetup& setup, const ConsistencyOptions& o,
-                                  const std::function<void(double)>& progress) {
+namespace {
+
+/// Throws std::invalid_argument on options or a filter configuration the check cannot take.
+void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
   if (o.runs < 2) throw std::invalid_argument("consistency: need at least 2 runs");
   if (!(o.epoch_s > 0.0) || !std::isfinite(o.epoch_s)) throw std::invalid_argument("consistency: epoch must be > 0 s");
   if (!(o.skip_s >= 0.0) || !(o.skip_s < setup.sim.duration_s))
     throw std::invalid_argument("consistency: skip must be >= 0 s and shorter than the run");
   if (o.whiteness_lags < 1) throw std::invalid_argument("consistency: need at least one whiteness lag");
   validate(setup.filter);
-  const auto start = std::chrono::steady_clock::now();
+}
+
+/// The runs' traces, run j with seed first_seed + j, on o.threads threads (0: one per core); the
+/// first failure of a run is rethrown.
+std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const ConsistencyOptions& o,
+                                 const std::function<void(double)>& progress) {
   const int n = o.runs;
   std::vector<RunTrace> traces(static_cast<std::size_t>(n));
   std::atomic<int> next{0};
@@ -319,12 +326,12 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
   worker();
   for (std::thread& th : pool) th.join();
   if (error) std::rethrow_exception(error);
+  return traces;
+}
 
-  // reduce in run order: independent of the number of threads
-  ConsistencyResult r;
-  r.runs = n;
-  const RunTrace& first = traces.front();
-  r.t = first.t;
+/// The average NEES of every check before and after the ZUPTs, and its fractions in the bounds.
+void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
+  const int n = r.runs;
   const std::size_t ne = r.t.size();
   for (int c = 0; c < kNeesChecks; ++c)
     r.nees_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(c), o.confidence);
@@ -346,15 +353,16 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
       ns.mean[c] = tally.mean();
     }
   }
-  for (const RunTrace& tr : traces) {
-    r.health_failures += tr.health_failures;
-    r.max_nis_mismatch = std::max(r.max_nis_mismatch, tr.max_nis_mismatch);
-  }
+}
 
+/// The average NIS at the grid epochs with a new ZUPT accepted in every run, and its fractions.
+void reduce_nis(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
+  const int n = r.runs;
+  const RunTrace& first = traces.front();
   r.nis_bounds = average_chi2_bounds(n, 3, o.confidence);
   Tally nis;
   double last_t = -std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < ne; ++k) {
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
     const double tz = first.nis_t[k];
     if (!(tz > last_t)) continue;  // no new ZUPT since the previous epoch
     last_t = tz;
@@ -376,7 +384,11 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
   r.nis_below = nis.frac(nis.below);
   r.nis_above = nis.frac(nis.above);
   r.nis_mean = nis.mean();
+}
 
+/// The fraction of the innovations' autocorrelations inside ±1.96/√K, and the mean ρ(1).
+void reduce_whiteness(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
+  const int n = r.runs;
   r.lags = o.whiteness_lags;
   std::size_t inside = 0, total = 0;
   double rho1 = 0.0;
@@ -390,6 +402,26 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
   }
   r.whiteness_inside = total ? static_cast<double>(inside) / static_cast<double>(total) : 0.0;
   r.mean_rho1 = rho1;
+}
+
+}  // namespace
+
+ConsistencyResult run_consistency(const SimulationSetup& setup, const ConsistencyOptions& o,
+                                  const std::function<void(double)>& progress) {
+  check_options(setup, o);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<RunTrace> traces = trace_runs(setup, o, progress);
+  // reduce in run order: independent of the number of threads
+  ConsistencyResult r;
+  r.runs = o.runs;
+  r.t = traces.front().t;
+  reduce_nees(traces, o, r);
+  for (const RunTrace& tr : traces) {
+    r.health_failures += tr.health_failures;
+    r.max_nis_mismatch = std::max(r.max_nis_mismatch, tr.max_nis_mismatch);
+  }
+  reduce_nis(traces, o, r);
+  reduce_whiteness(traces, o, r);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
 }

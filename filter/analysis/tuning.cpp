@@ -241,12 +241,9 @@ std::vector<std::vector<double>> stencil(const std::vector<double>& x, const std
   return pts;
 }
 
-}  // namespace
-
-TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptions& o,
-                const std::function<void(const TuneEvaluation&)>& on_evaluation) {
-  const std::size_t n = o.params.size();
-  if (n == 0) throw std::invalid_argument("tune: no parameter to tune");
+/// Throws std::invalid_argument on options the search cannot take.
+void check_options(const TuneOptions& o) {
+  if (o.params.empty()) throw std::invalid_argument("tune: no parameter to tune");
   if (!(o.bound_decades > 0.0) || !(o.initial_step_ln > 0.0) || !(o.xtol_sigma > 0.0) || !(o.ftol_abs >= 0.0) ||
       o.max_evals < 1 || o.coarse_evals < 0)
     throw std::invalid_argument(
@@ -254,10 +251,17 @@ TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptio
   for (const LogPrior& p : o.priors)
     if (!(p.centre > 0.0) || !(p.sigma_ln > 0.0))
       throw std::invalid_argument(std::string("tune: the prior on ") + name(p.param) + " needs centre > 0, sigma > 0");
-  validate(start);
-  TuneResult r;
-  r.params = o.params;
-  std::vector<double> x(n), lo(n), hi(n);
+}
+
+/// The search over ln p: the start and the bounds ln p_start ± bound_decades decades.
+struct SearchSpace {
+  std::vector<double> x, lo, hi;
+};
+
+/// The search space of the parameters (each once, its start > 0); their start and bounds (SI) into `r`.
+SearchSpace search_space(const FilterConfig& start, const TuneOptions& o, TuneResult& r) {
+  const std::size_t n = o.params.size();
+  SearchSpace s{std::vector<double>(n), std::vector<double>(n), std::vector<double>(n)};
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = 0; j < i; ++j)
       if (o.params[j] == o.params[i]) throw std::invalid_argument(std::string("tune: ") + name(o.params[i]) + " twice");
@@ -265,24 +269,27 @@ TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptio
     if (!(v > 0.0) || !std::isfinite(v))
       throw std::invalid_argument(std::string("tune: the start value of ") + name(o.params[i]) +
                                   " must be > 0 (the search is over its logarithm)");
-    x[i] = std::log(v);
-    lo[i] = x[i] - o.bound_decades * std::log(10.0);
-    hi[i] = x[i] + o.bound_decades * std::log(10.0);
+    s.x[i] = std::log(v);
+    s.lo[i] = s.x[i] - o.bound_decades * std::log(10.0);
+    s.hi[i] = s.x[i] + o.bound_decades * std::log(10.0);
     r.start.push_back(v);
-    r.lower.push_back(std::exp(lo[i]));
-    r.upper.push_back(std::exp(hi[i]));
+    r.lower.push_back(std::exp(s.lo[i]));
+    r.upper.push_back(std::exp(s.hi[i]));
   }
+  return s;
+}
 
-  Objective f(run, start, o, on_evaluation);
-  r.start_log_likelihood = f.evaluate({x}, "coarse")[0] - f.log_prior(x);
-  if (!std::isfinite(r.start_log_likelihood)) throw std::runtime_error("tune: the filter fails at the start values");
+/// The coarse search, then, with the conditional σ of each ln p at the coarse optimum (from a
+/// curvature probe) as steps and tolerances, the rescaled one. Returns those σ: the scales of the
+/// Hessian (0.1 where the budget left no probe).
+std::vector<double> two_stage_search(Objective& f, const SearchSpace& s, const TuneOptions& o, std::string& stop_reason) {
+  const std::size_t n = s.x.size();
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
   const std::vector<double> step(n, o.initial_step_ln), coarse_xtol(n, 0.01 * o.initial_step_ln);
   const int coarse = std::min(o.max_evals, o.coarse_evals > 0 ? o.coarse_evals : 8 * static_cast<int>(n + 1));
-  r.stop_reason = "coarse: " + f.search(lo, hi, step, coarse_xtol, coarse, "coarse");
+  stop_reason = "coarse: " + f.search(s.lo, s.hi, step, coarse_xtol, coarse, "coarse");
 
-  // conditional σ of each ln p at the coarse optimum: the scales of the rescaled search and of the Hessian
   std::vector<double> scale(n, 0.1);
   if (f.count_ + static_cast<int>(2 * n) < o.max_evals) {
     const double f1 = f.best_f_;
@@ -294,28 +301,19 @@ TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptio
     std::vector<double> xtol(n);
     for (std::size_t i = 0; i < n; ++i) xtol[i] = o.xtol_sigma * scale[i];
     if (f.count_ < o.max_evals)
-      r.stop_reason += "; rescaled: " + f.search(lo, hi, scale, xtol, o.max_evals - f.count_, "rescaled");
+      stop_reason += "; rescaled: " + f.search(s.lo, s.hi, scale, xtol, o.max_evals - f.count_, "rescaled");
   }
-  r.evaluations = f.count_;
-  x = f.best_x_;
-  r.objective = f.best_f_;
-  r.log_likelihood = f.best_ll_;
-  r.config = f.config(x);
-  r.config.gate_chi2 = start.gate_chi2;
-  for (std::size_t i = 0; i < n; ++i) {
-    r.values.push_back(std::exp(x[i]));
-    r.at_bound.push_back(x[i] - lo[i] < 0.01 || hi[i] - x[i] < 0.01);
-  }
-  r.sigma_ln.assign(n, std::numeric_limits<double>::quiet_NaN());
-  if (!o.hessian) return r;
+  return scale;
+}
 
-  // central-difference Hessian of the objective over the parameters not at a bound
+/// r.sigma_ln from the central-difference Hessian of the objective at the optimum x (steps h) over
+/// the parameters not at a bound.
+void hessian_sigmas(Objective& f, const std::vector<double>& x, const std::vector<double>& h, TuneResult& r) {
   std::vector<std::size_t> free;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < x.size(); ++i)
     if (!r.at_bound[i]) free.push_back(i);
   const std::size_t m = free.size();
-  if (m == 0) return r;
-  const std::vector<double>& h = scale;
+  if (m == 0) return;
   const std::vector<double> fv = f.evaluate(stencil(x, free, h, false), "hessian");
   r.hessian_evaluations = static_cast<int>(fv.size());
   Eigen::MatrixXd H(m, m);
@@ -327,7 +325,7 @@ TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptio
     for (std::size_t b = a + 1; b < m; ++b, k += 4)
       H(a, b) = H(b, a) = (fv[k] - fv[k + 1] - fv[k + 2] + fv[k + 3]) / (4.0 * ha * h[free[b]]);
   }
-  if (!H.allFinite()) return r;
+  if (!H.allFinite()) return;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(-H);
   if (eig.eigenvalues().minCoeff() > 0.0) {
     const Eigen::MatrixXd C =
@@ -337,6 +335,34 @@ TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptio
     for (std::size_t a = 0; a < m; ++a)
       if (H(a, a) < 0.0) r.sigma_ln[free[a]] = 1.0 / std::sqrt(-H(a, a));
   }
+}
+
+}  // namespace
+
+TuneResult tune(const TuningRun& run, const FilterConfig& start, const TuneOptions& o,
+                const std::function<void(const TuneEvaluation&)>& on_evaluation) {
+  check_options(o);
+  validate(start);
+  TuneResult r;
+  r.params = o.params;
+  const std::size_t n = o.params.size();
+  const SearchSpace s = search_space(start, o, r);
+  Objective f(run, start, o, on_evaluation);
+  r.start_log_likelihood = f.evaluate({s.x}, "coarse")[0] - f.log_prior(s.x);
+  if (!std::isfinite(r.start_log_likelihood)) throw std::runtime_error("tune: the filter fails at the start values");
+  const std::vector<double> scale = two_stage_search(f, s, o, r.stop_reason);
+  r.evaluations = f.count_;
+  const std::vector<double> x = f.best_x_;
+  r.objective = f.best_f_;
+  r.log_likelihood = f.best_ll_;
+  r.config = f.config(x);
+  r.config.gate_chi2 = start.gate_chi2;
+  for (std::size_t i = 0; i < n; ++i) {
+    r.values.push_back(std::exp(x[i]));
+    r.at_bound.push_back(x[i] - s.lo[i] < 0.01 || s.hi[i] - x[i] < 0.01);
+  }
+  r.sigma_ln.assign(n, std::numeric_limits<double>::quiet_NaN());
+  if (o.hessian) hessian_sigmas(f, x, scale, r);
   return r;
 }
 

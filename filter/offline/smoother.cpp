@@ -107,11 +107,10 @@ static_assert(L::gyro_bias.idx == L::kNav && L::accel_bias.end() == kY && L::dbe
               "the batch smoother expects [navigation, biases, constants]");
 using MatY = Eigen::Matrix<double, kY, kY>;
 using MatYC = Eigen::Matrix<double, kY, kC>;
+using MatCY = Eigen::Matrix<double, kC, kY>;
 using MatC = Eigen::Matrix<double, kC, kC>;
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-}  // namespace
 
-namespace {
 /// b − J x for J stored as its lower triangle, accumulated in long double.
 Eigen::VectorXd residual_extended(const SpMat& J, const Eigen::VectorXd& b, const Eigen::VectorXd& x) {
   std::vector<long double> r(static_cast<std::size_t>(b.size()));
@@ -127,6 +126,185 @@ Eigen::VectorXd residual_extended(const SpMat& J, const Eigen::VectorXd& b, cons
   for (Eigen::Index i = 0; i < b.size(); ++i) out[i] = static_cast<double>(r[static_cast<std::size_t>(i)]);
   return out;
 }
+
+/// The normal equations J x̃ = b of a run (J: its lower triangle). The unknowns [y_0 … y_K, c]
+/// are scaled by the prior σ (x = D x̃), so that J is well conditioned.
+struct NormalEquations {
+  std::size_t K = 0;           // steps
+  Eigen::Index n = 0, c0 = 0;  // unknowns; the first of c
+  Vector D;
+  SpMat J;
+  Eigen::VectorXd b;
+};
+
+/// J's pattern, written straight into compressed columns of `J` (it is known). The columns of epoch k
+/// hold, below the diagonal, the rest of y_k's diagonal block, the block of y_{k+1} (the step
+/// k → k+1) and the rows of c; dense blocks, explicit zeros kept, so that the pattern — and
+/// CHOLMOD's analysis — is the same for every linearization of a run.
+void block_pattern(SpMat& J, std::size_t K, Eigen::Index n) {
+  const Eigen::Index c0 = n - kC;
+  constexpr Eigen::Index kDiag = kY * (kY + 1) / 2;
+  constexpr Eigen::Index kEpoch = kDiag + kY * kY + kY * kC, kLast = kDiag + kY * kC;
+  const Eigen::Index nnz = static_cast<Eigen::Index>(K) * kEpoch + kLast + kC * (kC + 1) / 2;
+  if (nnz > std::numeric_limits<int>::max())
+    throw std::runtime_error("batch smoother: " + std::to_string(nnz) +
+                             " non-zeros exceed the 32-bit index range of the solver; split the run");
+  J.resize(n, n);  // in place: Eigen's sparse matrices have no move
+  J.resizeNonZeros(nnz);
+  int* outer = J.outerIndexPtr();
+  int* inner = J.innerIndexPtr();
+  Eigen::Index o = 0;
+  for (std::size_t k = 0; k <= K; ++k)
+    for (int jj = 0; jj < kY; ++jj) {
+      const Eigen::Index j = static_cast<Eigen::Index>(k) * kY + jj;
+      outer[j] = static_cast<int>(o);
+      for (Eigen::Index i = j; i < static_cast<Eigen::Index>(k + 1) * kY; ++i) inner[o++] = static_cast<int>(i);
+      if (k < K)
+        for (int i = 0; i < kY; ++i) inner[o++] = static_cast<int>((k + 1) * kY + i);
+      for (int i = 0; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
+    }
+  for (int jj = 0; jj < kC; ++jj) {
+    outer[c0 + jj] = static_cast<int>(o);
+    for (int i = jj; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
+  }
+  outer[n] = static_cast<int>(o);
+}
+
+/// The values of epoch k's columns: diagonal block Dk, the block below it (rows y_{k+1}; none at
+/// the last epoch), the c rows.
+void write_epoch(SpMat& J, std::size_t k, const MatY& Dk, const MatY* below, const MatCY& Ck) {
+  double* v = J.valuePtr() + J.outerIndexPtr()[static_cast<Eigen::Index>(k) * kY];
+  for (int jj = 0; jj < kY; ++jj) {
+    for (int i = jj; i < kY; ++i) *v++ = Dk(i, jj);
+    if (below != nullptr)
+      for (int i = 0; i < kY; ++i) *v++ = (*below)(i, jj);
+    for (int i = 0; i < kC; ++i) *v++ = Ck(i, jj);
+  }
+}
+
+/// The values of the last columns, those of c.
+void write_constants(SpMat& J, Eigen::Index c0, const MatC& Jcc) {
+  double* v = J.valuePtr() + J.outerIndexPtr()[c0];
+  for (int jj = 0; jj < kC; ++jj)
+    for (int i = jj; i < kC; ++i) *v++ = Jcc(i, jj);
+}
+
+/// W = Q⁻¹ of step k's process noise on y; the constants must have none.
+MatY step_weight(const ErrorStep& st, std::size_t k) {
+  for (int i = kY; i < L::kSize; ++i)
+    if (st.q[i] != 0.0) throw std::invalid_argument("batch smoother: Δβ and the lever arms must be random constants");
+  const Matrix Qd = st.Qd();
+  const MatY Q = Qd.topLeftCorner<kY, kY>();
+  const Eigen::LDLT<MatY> ldlt(Q);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || (ldlt.vectorD().array() <= 0.0).any())
+    throw std::invalid_argument("batch smoother: the process noise of step " + std::to_string(k) +
+                                " is singular (every navigation and bias state needs noise)");
+  return ldlt.solve(MatY::Identity());
+}
+
+/// The prior on (y_0, c), the steps and the ZUPTs of a run as normal equations.
+NormalEquations assemble(const LinearRun& run) {
+  NormalEquations eq;
+  eq.K = run.steps.size();
+  eq.n = static_cast<Eigen::Index>((eq.K + 1) * kY + kC);
+  eq.c0 = eq.n - kC;
+  eq.D = run.P0.diagonal().cwiseSqrt();
+  block_pattern(eq.J, eq.K, eq.n);
+  const Eigen::Matrix<double, kY, 1> Dy = eq.D.head<kY>();
+  const Eigen::Matrix<double, kC, 1> Dc = eq.D.tail<kC>();
+  eq.b = Eigen::VectorXd::Zero(eq.n);
+  MatC Jcc = MatC::Identity();
+  // prior on (y_0, c): P0 is diagonal (initial_covariance), so in scaled units it is N(x̃0_mean, I)
+  MatY D_cur = MatY::Identity();
+  MatCY C_cur = MatCY::Zero();
+  eq.b.head<kY>() += run.x0_mean.head<kY>().cwiseQuotient(Dy);
+  eq.b.tail<kC>() += run.x0_mean.tail<kC>().cwiseQuotient(Dc);
+  std::size_t z = 0;
+  for (std::size_t k = 0; k < eq.K; ++k) {
+    const ErrorStep& st = run.steps[k];
+    const MatY W = step_weight(st, k);
+    MatY Phi_yy = MatY::Identity();
+    Phi_yy.topRows<L::kNav>() = st.Phi_top.leftCols<kY>();
+    MatYC Phi_yc = MatYC::Zero();
+    Phi_yc.topRows<L::kNav>() = st.Phi_top.rightCols<kC>();
+    // scaled: y = Dy ỹ, c = Dc c̃ → residual e = Dy ỹ_{k+1} − Φ_yy Dy ỹ_k − Φ_yc Dc c̃
+    const MatY A = Phi_yy * Dy.asDiagonal();       // on ỹ_k
+    const MatYC B = Phi_yc * Dc.asDiagonal();      // on c̃
+    const MatY I = Dy.asDiagonal();                // on ỹ_{k+1}
+    const MatY WI = W * I, WA = W * A;
+    const MatYC WB = W * B;
+    D_cur += A.transpose() * WA;
+    C_cur += B.transpose() * WA;
+    const MatY below = -I * WA;
+    write_epoch(eq.J, k, D_cur, &below, C_cur);
+    Jcc += B.transpose() * WB;
+    D_cur = I * WI;
+    C_cur = -B.transpose() * WI;
+    const Eigen::Index q = static_cast<Eigen::Index>(k + 1) * kY;
+    for (; z < run.zupts.size() && run.zupts[z].after_step == k; ++z) {
+      const auto& u = run.zupts[z];
+      const Eigen::Vector3d dv = Dy.segment<3>(L::vel.idx);
+      const Eigen::Matrix3d Hs = dv.asDiagonal();
+      D_cur.block<3, 3>(L::vel.idx, L::vel.idx) += Hs * Hs / (u.sigma * u.sigma);
+      eq.b.segment<3>(q + L::vel.idx) += Hs * u.z / (u.sigma * u.sigma);
+    }
+  }
+  write_epoch(eq.J, eq.K, D_cur, nullptr, C_cur);
+  write_constants(eq.J, eq.c0, Jcc);
+  return eq;
+}
+
+/// x̃ from the factor of J, with iterative refinement: the random-walk chains make J
+/// ill-conditioned (cond grows with the square of the number of epochs).
+template <class S>
+Eigen::VectorXd solve_refined(S& s, const NormalEquations& eq) {
+  Eigen::VectorXd xt = s.solve(eq.b);
+  for (int r = 0; r < 3; ++r) xt += s.solve(residual_extended(eq.J, eq.b, xt));
+  return xt;
+}
+
+/// Covariance of the calibration states at t_0 (P0c) and at t_K (PKc), scaled: columns of J⁻¹ at
+/// the bias states of y_0 and y_K and at c, six right-hand sides at a time.
+template <class S>
+void calibration_covariances(S& s, const NormalEquations& eq, CalMatrix& P0c, CalMatrix& PKc) {
+  const Eigen::Index b0 = L::kNav, bK = static_cast<Eigen::Index>(eq.K) * kY + L::kNav;
+  // the six columns of J⁻¹ from `first`, at the rows of the bias states of y_0, of y_K and of c
+  // (only those rows are kept: at 24 h a full column block is 0.6 GB)
+  using Rows = Eigen::Matrix<double, 18, 6>;
+  const auto columns = [&](Eigen::Index first) {
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(eq.n, 6);
+    for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
+    E = s.solve(E);
+    Rows out;
+    out << E.middleRows(b0, 6), E.middleRows(bK, 6), E.bottomRows(kC);
+    return out;
+  };
+  const auto at_epoch = [](const Rows& X, int epoch) {  // the bias rows of epoch 0 or K, and c
+    Eigen::Matrix<double, L::kCal, 6> out;
+    out << X.middleRows<6>(6 * epoch), X.bottomRows<kC>();
+    return out;
+  };
+  const Rows X0 = columns(b0), XK = columns(bK), Xc = columns(eq.c0);
+  P0c << at_epoch(X0, 0), at_epoch(Xc, 0);
+  PKc << at_epoch(XK, 1), at_epoch(Xc, 1);
+}
+
+/// The smoothed start and end in the states' units.
+SmoothedStart unscaled(const NormalEquations& eq, const Eigen::VectorXd& xt, const CalMatrix& P0c,
+                       const CalMatrix& PKc) {
+  const Eigen::Matrix<double, kY, 1> Dy = eq.D.head<kY>();
+  const Eigen::Matrix<double, kC, 1> Dc = eq.D.tail<kC>();
+  SmoothedStart out;
+  out.x0.head<kY>() = Dy.cwiseProduct(xt.head<kY>());
+  out.x0.tail<kC>() = Dc.cwiseProduct(xt.tail<kC>());
+  out.xK.head<kY>() = Dy.cwiseProduct(xt.segment<kY>(static_cast<Eigen::Index>(eq.K) * kY));
+  out.xK.tail<kC>() = out.x0.tail<kC>();
+  const CalVector Dcal = eq.D.tail<L::kCal>();
+  out.P0.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * P0c * Dcal.asDiagonal();
+  out.PK.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * PKc * Dcal.asDiagonal();
+  return out;
+}
+
 }  // namespace
 
 struct BatchSmoother::Impl {
@@ -144,6 +322,25 @@ struct BatchSmoother::Impl {
     s.cholmod().method[0].ordering = CHOLMOD_NATURAL;
     s.cholmod().postorder = 0;
   }
+
+  /// Factorizes J, analysing its pattern first unless it is the one analysed last.
+  template <class S>
+  void factorize(S& s, const SpMat& J, Stats& stats) {
+    auto t0 = std::chrono::steady_clock::now();
+    stats.analysed_now = !analysed || n != J.rows() || nnz != J.nonZeros();
+    if (stats.analysed_now) {
+      s.analyzePattern(J);
+      analysed = true;
+      n = J.rows();
+      nnz = J.nonZeros();
+    }
+    stats.analyse_s = stats.analysed_now ? seconds_since(t0) : 0.0;
+    t0 = std::chrono::steady_clock::now();
+    s.factorize(J);
+    if (s.info() != Eigen::Success) throw std::runtime_error("batch smoother: CHOLMOD factorization failed");
+    stats.factorize_s = seconds_since(t0);
+    stats.nnz_factor = s.cholmod().lnz;
+  }
 };
 
 BatchSmoother::BatchSmoother(Method method) : impl_(std::make_unique<Impl>()) {
@@ -157,166 +354,18 @@ BatchSmoother::~BatchSmoother() = default;
 
 SmoothedStart BatchSmoother::solve(const LinearRun& run) {
   const auto t_start = std::chrono::steady_clock::now();
-  const std::size_t K = run.steps.size();
-  const Eigen::Index n = static_cast<Eigen::Index>((K + 1) * kY + kC);
-  const Eigen::Index c0 = n - kC;
-  // unknowns are scaled by the prior σ, so that the normal matrix is well conditioned
-  const Vector D = run.P0.diagonal().cwiseSqrt();
-  const Eigen::Matrix<double, kY, 1> Dy = D.head<kY>();
-  const Eigen::Matrix<double, kC, 1> Dc = D.tail<kC>();
-
-  // J (lower triangle) is written straight into compressed columns: its pattern is known. The
-  // columns of epoch k hold, below the diagonal, the rest of y_k's diagonal block, the block of
-  // y_{k+1} (the step k → k+1) and the rows of c; dense blocks, explicit zeros kept, so that the
-  // pattern — and CHOLMOD's analysis — is the same for every linearization of a run.
-  constexpr Eigen::Index kDiag = kY * (kY + 1) / 2;
-  constexpr Eigen::Index kEpoch = kDiag + kY * kY + kY * kC, kLast = kDiag + kY * kC;
-  const Eigen::Index nnz = static_cast<Eigen::Index>(K) * kEpoch + kLast + kC * (kC + 1) / 2;
-  if (nnz > std::numeric_limits<int>::max())
-    throw std::runtime_error("batch smoother: " + std::to_string(nnz) +
-                             " non-zeros exceed the 32-bit index range of the solver; split the run");
-  SpMat J(n, n);
-  J.resizeNonZeros(nnz);
-  int* outer = J.outerIndexPtr();
-  int* inner = J.innerIndexPtr();
-  double* val = J.valuePtr();
-  {
-    Eigen::Index o = 0;
-    for (std::size_t k = 0; k <= K; ++k)
-      for (int jj = 0; jj < kY; ++jj) {
-        const Eigen::Index j = static_cast<Eigen::Index>(k) * kY + jj;
-        outer[j] = static_cast<int>(o);
-        for (Eigen::Index i = j; i < static_cast<Eigen::Index>(k + 1) * kY; ++i) inner[o++] = static_cast<int>(i);
-        if (k < K)
-          for (int i = 0; i < kY; ++i) inner[o++] = static_cast<int>((k + 1) * kY + i);
-        for (int i = 0; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
-      }
-    for (int jj = 0; jj < kC; ++jj) {
-      outer[c0 + jj] = static_cast<int>(o);
-      for (int i = jj; i < kC; ++i) inner[o++] = static_cast<int>(c0 + i);
-    }
-    outer[n] = static_cast<int>(o);
-  }
-  // values of epoch k's columns: diagonal block D, the block below it (rows y_{k+1}), the c rows
-  const auto write_epoch = [&](std::size_t k, const MatY& Dk, const MatY* below, const Eigen::Matrix<double, kC, kY>& Ck) {
-    double* v = val + outer[static_cast<Eigen::Index>(k) * kY];
-    for (int jj = 0; jj < kY; ++jj) {
-      for (int i = jj; i < kY; ++i) *v++ = Dk(i, jj);
-      if (below != nullptr)
-        for (int i = 0; i < kY; ++i) *v++ = (*below)(i, jj);
-      for (int i = 0; i < kC; ++i) *v++ = Ck(i, jj);
-    }
-  };
-
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  MatC Jcc = MatC::Identity();
-  // prior on (y_0, c): P0 is diagonal (initial_covariance), so in scaled units it is N(x̃0_mean, I)
-  MatY D_cur = MatY::Identity();
-  Eigen::Matrix<double, kC, kY> C_cur = Eigen::Matrix<double, kC, kY>::Zero();
-  b.head<kY>() += run.x0_mean.head<kY>().cwiseQuotient(Dy);
-  b.tail<kC>() += run.x0_mean.tail<kC>().cwiseQuotient(Dc);
-
-  std::size_t z = 0;
-  for (std::size_t k = 0; k < K; ++k) {
-    const ErrorStep& st = run.steps[k];
-    for (int i = kY; i < L::kSize; ++i)
-      if (st.q[i] != 0.0) throw std::invalid_argument("batch smoother: Δβ and the lever arms must be random constants");
-    const Matrix Qd = st.Qd();
-    MatY Phi_yy = MatY::Identity();
-    Phi_yy.topRows<L::kNav>() = st.Phi_top.leftCols<kY>();
-    MatYC Phi_yc = MatYC::Zero();
-    Phi_yc.topRows<L::kNav>() = st.Phi_top.rightCols<kC>();
-    // scaled: y = Dy ỹ, c = Dc c̃ → residual e = Dy ỹ_{k+1} − Φ_yy Dy ỹ_k − Φ_yc Dc c̃
-    const MatY Q = Qd.topLeftCorner<kY, kY>();
-    const Eigen::LDLT<MatY> ldlt(Q);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || (ldlt.vectorD().array() <= 0.0).any())
-      throw std::invalid_argument("batch smoother: the process noise of step " + std::to_string(k) +
-                                  " is singular (every navigation and bias state needs noise)");
-    const MatY W = ldlt.solve(MatY::Identity());
-    const MatY A = Phi_yy * Dy.asDiagonal();       // on ỹ_k
-    const MatYC B = Phi_yc * Dc.asDiagonal();      // on c̃
-    const MatY I = Dy.asDiagonal();                // on ỹ_{k+1}
-    const MatY WI = W * I, WA = W * A;
-    const MatYC WB = W * B;
-    D_cur += A.transpose() * WA;
-    C_cur += B.transpose() * WA;
-    const MatY below = -I * WA;
-    write_epoch(k, D_cur, &below, C_cur);
-    Jcc += B.transpose() * WB;
-    D_cur = I * WI;
-    C_cur = -B.transpose() * WI;
-    const Eigen::Index q = static_cast<Eigen::Index>(k + 1) * kY;
-    for (; z < run.zupts.size() && run.zupts[z].after_step == k; ++z) {
-      const auto& u = run.zupts[z];
-      const Eigen::Vector3d dv = Dy.segment<3>(L::vel.idx);
-      const Eigen::Matrix3d Hs = dv.asDiagonal();
-      D_cur.block<3, 3>(L::vel.idx, L::vel.idx) += Hs * Hs / (u.sigma * u.sigma);
-      b.segment<3>(q + L::vel.idx) += Hs * u.z / (u.sigma * u.sigma);
-    }
-  }
-  write_epoch(K, D_cur, nullptr, C_cur);
-  {
-    double* v = val + outer[c0];
-    for (int jj = 0; jj < kC; ++jj)
-      for (int i = jj; i < kC; ++i) *v++ = Jcc(i, jj);
-  }
+  const NormalEquations eq = assemble(run);
   stats_.assemble_s = seconds_since(t_start);
-  stats_.unknowns = static_cast<std::size_t>(n);
-  stats_.nnz_matrix = static_cast<std::size_t>(J.nonZeros());
-
-  auto run_solver = [&](auto& s) {
-    auto t0 = std::chrono::steady_clock::now();
-    stats_.analysed_now = !impl_->analysed || impl_->n != n || impl_->nnz != J.nonZeros();
-    if (stats_.analysed_now) {
-      s.analyzePattern(J);
-      impl_->analysed = true;
-      impl_->n = n;
-      impl_->nnz = J.nonZeros();
-    }
-    stats_.analyse_s = stats_.analysed_now ? seconds_since(t0) : 0.0;
-    t0 = std::chrono::steady_clock::now();
-    s.factorize(J);
-    if (s.info() != Eigen::Success) throw std::runtime_error("batch smoother: CHOLMOD factorization failed");
-    stats_.factorize_s = seconds_since(t0);
-    stats_.nnz_factor = s.cholmod().lnz;
-    t0 = std::chrono::steady_clock::now();
-    Eigen::VectorXd xt = s.solve(b);
-    // iterative refinement with the residual in extended precision: the random-walk chains make
-    // J ill-conditioned (cond grows with the square of the number of epochs)
-    for (int r = 0; r < 3; ++r) xt += s.solve(residual_extended(J, b, xt));
-    // covariance of the calibration states at t_0 and at t_K: columns of J⁻¹ at the bias states
-    // of y_0 and y_K and at c, six right-hand sides at a time
-    const Eigen::Index b0 = L::kNav, bK = static_cast<Eigen::Index>(K) * kY + L::kNav;
-    // the six columns of J⁻¹ from `first`, at the rows of the bias states of y_0, of y_K and of c
-    // (only those rows are kept: at 24 h a full column block is 0.6 GB)
-    using Rows = Eigen::Matrix<double, 18, 6>;
-    const auto columns = [&](Eigen::Index first) {
-      Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, 6);
-      for (int i = 0; i < 6; ++i) E(first + i, i) = 1.0;
-      E = s.solve(E);
-      Rows out;
-      out << E.middleRows(b0, 6), E.middleRows(bK, 6), E.bottomRows(kC);
-      return out;
-    };
-    const auto at_epoch = [](const Rows& X, int epoch) {  // the bias rows of epoch 0 or K, and c
-      Eigen::Matrix<double, L::kCal, 6> out;
-      out << X.middleRows<6>(6 * epoch), X.bottomRows<kC>();
-      return out;
-    };
-    const Rows X0 = columns(b0), XK = columns(bK), Xc = columns(c0);
+  stats_.unknowns = static_cast<std::size_t>(eq.n);
+  stats_.nnz_matrix = static_cast<std::size_t>(eq.J.nonZeros());
+  const auto run_solver = [&](auto& s) {
+    impl_->factorize(s, eq.J, stats_);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Eigen::VectorXd xt = solve_refined(s, eq);
     CalMatrix P0c, PKc;
-    P0c << at_epoch(X0, 0), at_epoch(Xc, 0);
-    PKc << at_epoch(XK, 1), at_epoch(Xc, 1);
+    calibration_covariances(s, eq, P0c, PKc);
     stats_.solve_s = seconds_since(t0);
-    SmoothedStart out;
-    out.x0.head<kY>() = Dy.cwiseProduct(xt.head<kY>());
-    out.x0.tail<kC>() = Dc.cwiseProduct(xt.tail<kC>());
-    out.xK.head<kY>() = Dy.cwiseProduct(xt.segment<kY>(static_cast<Eigen::Index>(K) * kY));
-    out.xK.tail<kC>() = out.x0.tail<kC>();
-    const CalVector Dcal = D.tail<L::kCal>();
-    out.P0.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * P0c * Dcal.asDiagonal();
-    out.PK.bottomRightCorner<L::kCal, L::kCal>() = Dcal.asDiagonal() * PKc * Dcal.asDiagonal();
-    return out;
+    return unscaled(eq, xt, P0c, PKc);
   };
   return impl_->method == Method::Supernodal ? run_solver(impl_->supernodal) : run_solver(impl_->simplicial);
 }
