@@ -74,150 +74,168 @@ void write_csv(const filter::ConsistencyResult& r, const std::filesystem::path& 
   nis.close();
 }
 
+struct Options {
+  ScenarioOptions scenario;
+  filter::ConsistencyOptions mc;
+  double noise_scale = 1.0;
+  std::optional<double> zupt_sigma_mm_s;
+  std::string gate = "all";
+  std::string nees_at = "prior";
+  double min_fraction = 0.9;
+  std::string out = "out/consistency";
+  ExitCode exit_code = kOk;
+};
+
+void add_options(CLI::App& sub, Options& opt) {
+  opt.scenario.add_to(sub, /*overrides=*/true);
+  sub.get_option("--seed")->description("seed of the first run (run j has seed + j; default: run.seed)");
+  sub.add_option("--runs", opt.mc.runs, "number of runs")->capture_default_str()->check(CLI::Range(2, 100000));
+  sub.add_option("--noise-scale", opt.noise_scale,
+                 "multiply the filter's process-noise densities and ZUPT sigma by K (mistuning check)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--zupt-sigma-mm-s", opt.zupt_sigma_mm_s, "override filter.zupt_sigma_mm_s (before --noise-scale)")
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--gate-blocks", opt.gate,
+                 "checks that decide the exit code: all, none, or a comma list of state, attitude, velocity, position, "
+                 "gyro_bias, accel_bias, dbeta, lever_arm_y, lever_arm_z, nis, whiteness")
+      ->capture_default_str();
+  sub.add_option("--nees-at", opt.nees_at,
+                 "gate on the NEES before (prior) or after (posterior) the ZUPT of each epoch; the simulated ZUPT is "
+                 "noise-free, so the a-posteriori velocity NEES is far below its bounds for any ZUPT sigma")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"prior", "posterior"}));
+  sub.add_option("--min-fraction", opt.min_fraction, "fraction of epochs inside the bounds a gated check needs")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--skip-s", opt.mc.skip_s, "epochs before this time are not counted")->capture_default_str();
+  sub.add_option("--epoch-s", opt.mc.epoch_s, "evaluation grid, s")->capture_default_str()->check(CLI::PositiveNumber);
+  sub.add_option("--lags", opt.mc.whiteness_lags, "whiteness: autocorrelation lags 1..L (ZUPT periods)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  sub.add_option("--threads", opt.mc.threads, "worker threads (0: one per core)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--out", opt.out, "output directory")->capture_default_str();
+  sub.footer(exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
+             ": the filter is inconsistent: a gated check has a fraction of epochs inside its 95 % "
+             "bounds below --min-fraction (for whiteness: of the autocorrelations inside ±1.96/√K).");
+}
+
+/// The gated checks and those of them that failed.
+struct Gate {
+  std::vector<std::string> gated;
+  double min_fraction = 0.9;
+  std::vector<std::string> failed;
+  /// "-" if `name` is not gated, else "ok" or "FAIL" (recorded).
+  const char* operator()(const std::string& name, double fraction) {
+    const bool g = std::find(gated.begin(), gated.end(), name) != gated.end();
+    if (g && !(fraction >= min_fraction)) failed.push_back(name + " (" + fixed(fraction, 3) + ")");
+    return !g ? "-" : fraction >= min_fraction ? "ok" : "FAIL";
+  }
+};
+
+/// The checks, one a row: NEES of each block (`ns`, gated; `other`: at the other side of the ZUPTs), NIS, whiteness.
+void print_table(std::ostream& os, const filter::ConsistencyResult& r, const filter::NeesSeries& ns,
+                 const filter::NeesSeries& other, bool prior, Gate& gate) {
+  os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
+     << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("gate", 6)
+     << pad(prior ? "mean after" : "mean before", 13) << '\n';
+  for (int c = 0; c < filter::kNeesChecks; ++c) {
+    const std::size_t ci = static_cast<std::size_t>(c);
+    const std::string name(filter::nees_check_name(c));
+    os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
+       << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
+       << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
+       << pad(gate(name, ns.inside[ci]), 6) << pad(fixed(other.mean[ci], 3), 13) << '\n';
+  }
+  os << pad(kNis, 13, true) << pad("3", 4) << pad(fixed(r.nis_mean, 3), 10) << pad(fixed(r.nis_bounds.lower, 3), 10)
+     << pad(fixed(r.nis_bounds.upper, 3), 10) << pad(fixed(r.nis_inside, 3), 8) << pad(fixed(r.nis_below, 3), 8)
+     << pad(fixed(r.nis_above, 3), 8) << pad(gate(kNis, r.nis_inside), 6) << '\n';
+  os << pad(kWhiteness, 13, true) << "  autocorrelation of the normalized ZUPT innovations, lags 1.." << r.lags << ": "
+     << fixed(r.whiteness_inside, 3) << " inside +-" << fixed(r.whiteness_bound, 4) << " (1.96/sqrt K), mean rho(1) "
+     << fixed(r.mean_rho1, 3) << "  " << gate(kWhiteness, r.whiteness_inside) << '\n';
+}
+
+/// DIR/summary.csv: the table's numbers.
+void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, const filter::NeesSeries& other,
+                   const std::filesystem::path& dir) {
+  std::ofstream s(dir / "summary.csv");
+  s << "check,dof,mean,lower,upper,inside,below,above,mean_other\n";
+  for (int c = 0; c < filter::kNeesChecks; ++c) {
+    const std::size_t ci = static_cast<std::size_t>(c);
+    s << filter::nees_check_name(c) << ',' << filter::nees_check_dof(c) << ',' << ns.mean[ci] << ','
+      << r.nees_bounds[ci].lower << ',' << r.nees_bounds[ci].upper << ',' << ns.inside[ci] << ',' << ns.below[ci]
+      << ',' << ns.above[ci] << ',' << other.mean[ci] << '\n';
+  }
+  s << "nis,3," << r.nis_mean << ',' << r.nis_bounds.lower << ',' << r.nis_bounds.upper << ',' << r.nis_inside << ','
+    << r.nis_below << ',' << r.nis_above << ",\n"
+    << "whiteness,," << r.mean_rho1 << ',' << -r.whiteness_bound << ',' << r.whiteness_bound << ','
+    << r.whiteness_inside << ",,,\n";
+  if (!s) throw std::runtime_error((dir / "summary.csv").string() + ": cannot write");
+}
+
+/// The Monte Carlo runs of the scenario with the filter as the options change it.
+filter::ConsistencyResult run_monte_carlo(const filter::SimulationSetup& setup, const filter::ConsistencyOptions& mc) {
+  Progress progress("consistency");
+  std::mutex m;
+  return filter::run_consistency(setup, mc, [&](double f) {
+    const std::lock_guard lock(m);
+    progress.update(f);
+  });
+}
+
+ExitCode run(const Options& opt) {
+  Gate gate{parse_gate(opt.gate), opt.min_fraction, {}};
+  const config::Scenario scenario = opt.scenario.load();
+  if (!(opt.mc.skip_s >= 0.0) || opt.mc.skip_s >= scenario.sim.duration_s)
+    throw InputError("--skip-s must be >= 0 and shorter than the run (" + fixed(scenario.sim.duration_s, 1) + " s)");
+  filter::SimulationSetup setup{scenario.sim, scenario.prior, scenario.filter};
+  if (opt.zupt_sigma_mm_s) setup.filter.zupt_sigma_m_s = 1e-3 * *opt.zupt_sigma_mm_s;
+  setup.filter = filter::scale_noise(setup.filter, opt.noise_scale);
+  filter::ConsistencyOptions mc = opt.mc;
+  mc.first_seed = scenario.sim.seed;
+  const auto dir = prepare_output_dir(opt.out);
+  config::write_resolved(scenario, (dir / kResolvedScenarioFile).string());
+  const filter::ConsistencyResult r = run_monte_carlo(setup, mc);
+  write_csv(r, dir);
+
+  const bool prior = opt.nees_at == "prior";
+  const filter::NeesSeries& ns = r.at(prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior);
+  const filter::NeesSeries& other = r.at(prior ? filter::NeesAt::Posterior : filter::NeesAt::Prior);
+  std::ostream& os = std::cout;
+  os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << fixed(scenario.sim.duration_s, 0)
+     << " s (seeds " << mc.first_seed << ".." << mc.first_seed + static_cast<std::uint64_t>(r.runs) - 1
+     << "), filter noise x" << opt.noise_scale << ", ZUPT sigma " << fixed(1e3 * setup.filter.zupt_sigma_m_s, 4)
+     << " mm/s; epochs every " << mc.epoch_s << " s from " << mc.skip_s << " s, 95 % bounds of the average; NEES "
+     << (prior ? "before" : "after") << " the epoch's ZUPT\n";
+  print_table(os, r, ns, other, prior, gate);
+  if (r.nis_excluded > 0)
+    os << "NIS: " << r.nis_excluded << " grid epochs left out (ZUPT rejected by the gate in some run)\n";
+  os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
+     << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
+  write_summary(r, ns, other, dir);
+  if (gate.failed.empty()) {
+    os << "consistent: every gated check inside its bounds for >= " << opt.min_fraction << " of the epochs\n";
+    return kOk;
+  }
+  std::string list;
+  for (const auto& f : gate.failed) list += (list.empty() ? "" : ", ") + f;
+  os << "INCONSISTENT: " << list << " below " << opt.min_fraction << '\n';
+  return kInconsistent;
+}
+
 }  // namespace
 
 Command add_consistency(CLI::App& app) {
-  struct Options {
-    ScenarioOptions scenario;
-    filter::ConsistencyOptions mc;
-    double noise_scale = 1.0;
-    std::optional<double> zupt_sigma_mm_s;
-    std::string gate = "all";
-    std::string nees_at = "prior";
-    double min_fraction = 0.9;
-    std::string out = "out/consistency";
-    ExitCode exit_code = kOk;
-  };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
       app, "consistency",
       "Monte Carlo covariance consistency of the calibration filter: N seeded simulations of the scenario (truth and "
       "initial errors drawn from the filter's initial covariance, fresh noise), average NEES of the state and of each "
       "block, average NIS of the ZUPTs, innovation whiteness; write DIR/nees.csv, nis.csv, summary.csv");
-  opt->scenario.add_to(*sub, /*overrides=*/true);
-  sub->get_option("--seed")->description("seed of the first run (run j has seed + j; default: run.seed)");
-  sub->add_option("--runs", opt->mc.runs, "number of runs")->capture_default_str()->check(CLI::Range(2, 100000));
-  sub->add_option("--noise-scale", opt->noise_scale,
-                  "multiply the filter's process-noise densities and ZUPT sigma by K (mistuning check)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--zupt-sigma-mm-s", opt->zupt_sigma_mm_s, "override filter.zupt_sigma_mm_s (before --noise-scale)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option(
-         "--gate-blocks", opt->gate,
-         "checks that decide the exit code: all, none, or a comma list of state, attitude, velocity, position, "
-         "gyro_bias, accel_bias, dbeta, lever_arm_y, lever_arm_z, nis, whiteness")
-      ->capture_default_str();
-  sub->add_option("--nees-at", opt->nees_at,
-                  "gate on the NEES before (prior) or after (posterior) the ZUPT of each epoch; the simulated ZUPT is "
-                  "noise-free, so the a-posteriori velocity NEES is far below its bounds for any ZUPT sigma")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"prior", "posterior"}));
-  sub->add_option("--min-fraction", opt->min_fraction, "fraction of epochs inside the bounds a gated check needs")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--skip-s", opt->mc.skip_s, "epochs before this time are not counted")->capture_default_str();
-  sub->add_option("--epoch-s", opt->mc.epoch_s, "evaluation grid, s")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--lags", opt->mc.whiteness_lags, "whiteness: autocorrelation lags 1..L (ZUPT periods)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  sub->add_option("--threads", opt->mc.threads, "worker threads (0: one per core)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--out", opt->out, "output directory")->capture_default_str();
-  sub->footer(exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
-              ": the filter is inconsistent: a gated check has a fraction of epochs inside its 95 % "
-              "bounds below --min-fraction (for whiteness: of the autocorrelations inside ±1.96/√K).");
-  return {
-      sub, [opt] {
-        const std::vector<std::string> gated = parse_gate(opt->gate);
-        const config::Scenario scenario = opt->scenario.load();
-        if (!(opt->mc.skip_s >= 0.0) || opt->mc.skip_s >= scenario.sim.duration_s)
-          throw InputError("--skip-s must be >= 0 and shorter than the run (" + fixed(scenario.sim.duration_s, 1) +
-                           " s)");
-        filter::SimulationSetup setup{scenario.sim, scenario.prior, scenario.filter};
-        if (opt->zupt_sigma_mm_s) setup.filter.zupt_sigma_m_s = 1e-3 * *opt->zupt_sigma_mm_s;
-        setup.filter = filter::scale_noise(setup.filter, opt->noise_scale);
-        filter::ConsistencyOptions mc = opt->mc;
-        mc.first_seed = scenario.sim.seed;
-        const auto dir = prepare_output_dir(opt->out);
-        config::write_resolved(scenario, (dir / kResolvedScenarioFile).string());
-        filter::ConsistencyResult r;
-        {
-          Progress progress("consistency");
-          std::mutex m;
-          r = filter::run_consistency(setup, mc, [&](double f) {
-            const std::lock_guard lock(m);
-            progress.update(f);
-          });
-        }
-        write_csv(r, dir);
-
-        // the table
-        std::vector<std::string> failed;
-        auto gate = [&](const std::string& name, double fraction) {
-          const bool g = std::find(gated.begin(), gated.end(), name) != gated.end();
-          if (g && !(fraction >= opt->min_fraction)) failed.push_back(name + " (" + fixed(fraction, 3) + ")");
-          return !g ? "-" : fraction >= opt->min_fraction ? "ok" : "FAIL";
-        };
-        const bool prior = opt->nees_at == "prior";
-        const filter::NeesSeries& ns = r.at(prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior);
-        const filter::NeesSeries& other = r.at(prior ? filter::NeesAt::Posterior : filter::NeesAt::Prior);
-        std::ostream& os = std::cout;
-        os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << fixed(scenario.sim.duration_s, 0)
-           << " s (seeds " << mc.first_seed << ".." << mc.first_seed + static_cast<std::uint64_t>(r.runs) - 1
-           << "), filter noise x" << opt->noise_scale << ", ZUPT sigma " << fixed(1e3 * setup.filter.zupt_sigma_m_s, 4)
-           << " mm/s; epochs every " << mc.epoch_s << " s from " << mc.skip_s << " s, 95 % bounds of the average; NEES "
-           << (prior ? "before" : "after") << " the epoch's ZUPT\n";
-        os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
-           << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("gate", 6)
-           << pad(prior ? "mean after" : "mean before", 13) << '\n';
-        for (int c = 0; c < filter::kNeesChecks; ++c) {
-          const std::size_t ci = static_cast<std::size_t>(c);
-          const std::string name(filter::nees_check_name(c));
-          os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
-             << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
-             << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
-             << pad(gate(name, ns.inside[ci]), 6) << pad(fixed(other.mean[ci], 3), 13) << '\n';
-        }
-        os << pad(kNis, 13, true) << pad("3", 4) << pad(fixed(r.nis_mean, 3), 10) << pad(fixed(r.nis_bounds.lower, 3), 10)
-           << pad(fixed(r.nis_bounds.upper, 3), 10) << pad(fixed(r.nis_inside, 3), 8) << pad(fixed(r.nis_below, 3), 8)
-           << pad(fixed(r.nis_above, 3), 8) << pad(gate(kNis, r.nis_inside), 6) << '\n';
-        os << pad(kWhiteness, 13, true) << "  autocorrelation of the normalized ZUPT innovations, lags 1.." << r.lags
-           << ": " << fixed(r.whiteness_inside, 3) << " inside +-" << fixed(r.whiteness_bound, 4)
-           << " (1.96/sqrt K), mean rho(1) " << fixed(r.mean_rho1, 3) << "  " << gate(kWhiteness, r.whiteness_inside)
-           << '\n';
-        if (r.nis_excluded > 0)
-          os << "NIS: " << r.nis_excluded << " grid epochs left out (ZUPT rejected by the gate in some run)\n";
-        os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
-           << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
-        {
-          std::ofstream s(dir / "summary.csv");
-          s << "check,dof,mean,lower,upper,inside,below,above,mean_other\n";
-          for (int c = 0; c < filter::kNeesChecks; ++c) {
-            const std::size_t ci = static_cast<std::size_t>(c);
-            s << filter::nees_check_name(c) << ',' << filter::nees_check_dof(c) << ',' << ns.mean[ci] << ','
-              << r.nees_bounds[ci].lower << ',' << r.nees_bounds[ci].upper << ',' << ns.inside[ci] << ','
-              << ns.below[ci] << ',' << ns.above[ci] << ',' << other.mean[ci] << '\n';
-          }
-          s << "nis,3," << r.nis_mean << ',' << r.nis_bounds.lower << ',' << r.nis_bounds.upper << ',' << r.nis_inside
-            << ',' << r.nis_below << ',' << r.nis_above << ",\n"
-            << "whiteness,," << r.mean_rho1 << ',' << -r.whiteness_bound << ',' << r.whiteness_bound << ','
-            << r.whiteness_inside << ",,,\n";
-          if (!s) throw std::runtime_error((dir / "summary.csv").string() + ": cannot write");
-        }
-        if (failed.empty()) {
-          os << "consistent: every gated check inside its bounds for >= " << opt->min_fraction << " of the epochs\n";
-          return;
-        }
-        std::string list;
-        for (const auto& f : failed) list += (list.empty() ? "" : ", ") + f;
-        os << "INCONSISTENT: " << list << " below " << opt->min_fraction << '\n';
-        opt->exit_code = kInconsistent;
-      },
-      [opt] { return opt->exit_code; }};
+  add_options(*sub, *opt);
+  return {sub, [opt] { opt->exit_code = run(*opt); }, [opt] { return opt->exit_code; }};
 }
 
 }  // namespace rins::tools::cli

@@ -73,171 +73,223 @@ filter::LogPrior parse_prior(const std::string& text) {
   }
 }
 
+struct Options {
+  ScenarioOptions scenario;
+  SampleSource source;
+  std::string out = "out/tune";
+  std::string params = "arw,vrw,gyro_bias_rw,accel_bias_rw,zupt";
+  std::string algorithm = "bobyqa";
+  std::vector<std::string> priors;
+  double start_scale = 1.0;
+  double base_velocity_mm_s = 0.0;
+  filter::TuneOptions tune;
+};
+
+void add_options(CLI::App& sub, Options& opt) {
+  opt.scenario.add_to(sub, /*overrides=*/true);
+  CLI::Option* log = sub.add_option("--log", opt.source.log_path, "IMU log (CSV) of a run; default: simulate the scenario");
+  sub.get_option("--config")
+      ->description("scenario YAML file (default: scenario.resolved.yaml beside the log if there is one, else " +
+                    std::string(kDefaultScenario) + ")");
+  sub.add_option("--max-interval-ratio", opt.source.reader.max_interval_ratio,
+                 "reject a time interval longer than this many times the first interval (0: no check)")
+      ->capture_default_str()
+      ->needs(log);
+  sub.add_option("--params", opt.params, "parameters to tune, comma-separated, of: arw, vrw, gyro_bias_rw, "
+                                         "accel_bias_rw, zupt, dbeta_rw, lever_arm_rw")
+      ->capture_default_str();
+  sub.add_option("--start-scale", opt.start_scale, "multiply the starting values of the tuned parameters by K")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--max-evals", opt.tune.max_evals, "evaluations (filter runs) of the search; the Hessian adds 2n²")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--algorithm", opt.algorithm, "NLopt derivative-free method: bobyqa, sbplx, neldermead")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"bobyqa", "sbplx", "neldermead"}));
+  sub.add_option("--bound-decades", opt.tune.bound_decades, "search within the start ± this many decades")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--prior", opt.priors,
+                 "Gaussian prior on ln p, NAME=VALUE[:SIGMA_LN] (VALUE in the key's units, e.g. from rins allan; "
+                 "SIGMA_LN default 0.3); repeatable");
+  sub.add_option("--threads", opt.tune.threads, "parallel filter runs of the curvature probe and the Hessian")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--base-velocity-noise-mm-s", opt.base_velocity_mm_s,
+                 "simulation only: add a white base velocity of this σ per axis (gives the ZUPT noise a truth)")
+      ->excludes(log)
+      ->check(CLI::NonNegativeNumber);
+  sub.add_flag("!--no-hessian", opt.tune.hessian, "skip the finite-difference Hessian (no σ)");
+  sub.add_option("--out", opt.out, "output directory")->capture_default_str();
+  for (const char* name : {"--seed", "--duration-s"}) sub.get_option(name)->excludes(log);
+}
+
+/// The search options from the command line.
+filter::TuneOptions tune_options(const Options& opt) {
+  filter::TuneOptions o = opt.tune;
+  o.params = parse_params(opt.params);
+  o.algorithm = opt.algorithm == "sbplx"        ? filter::TuneAlgorithm::sbplx
+                : opt.algorithm == "neldermead" ? filter::TuneAlgorithm::neldermead
+                                                : filter::TuneAlgorithm::bobyqa;
+  for (const std::string& p : opt.priors) o.priors.push_back(parse_prior(p));
+  return o;
+}
+
+/// What is tuned: the scenario, the run in memory (with the added base velocity), the start.
+struct Problem {
+  config::Scenario scenario;
+  SampleSource source;
+  bool simulated = false;
+  double jitter = 0.0;  ///< σ of the added base velocity, m/s
+  filter::FilterConfig start;
+  filter::TuningRun run;
+};
+
+/// The scenario's filter with the tuned parameters × --start-scale (each must be > 0).
+filter::FilterConfig start_config(const config::Scenario& scenario, const filter::TuneOptions& o, double start_scale) {
+  filter::FilterConfig start = scenario.filter;
+  for (const TuneParam p : o.params) {
+    if (!(filter::value(start, p) > 0.0))
+      throw InputError(std::string("tune: the starting ") + unit(p).key +
+                       " of the scenario is 0; give it a value > 0 to tune it (the search is over its log)");
+    filter::value(start, p) *= start_scale;
+  }
+  return start;
+}
+
+/// Reads the log or simulates the scenario into memory.
+void read_run(Problem& pb) {
+  std::vector<Eigen::Quaterniond> attitudes;
+  {
+    Progress progress("read");
+    SampleStream stream(pb.source);
+    pb.run.first = stream.sample();
+    pb.run.initial = initial_nav_state(pb.scenario, pb.run.first);
+    pb.run.prior = pb.scenario.prior;
+    pb.run.site = pb.scenario.sim.site.position;
+    while (stream.next()) {
+      pb.run.samples.push_back(stream.sample());
+      if (pb.simulated) attitudes.push_back(stream.truth()->q_s_n);
+      if (stream.count() % kProgressEvery == 0) progress.update(stream.fraction());
+    }
+  }
+  if (pb.run.samples.empty()) throw InputError("tune: the run has no samples after the initial epoch");
+  if (pb.jitter > 0.0) filter::add_base_velocity_noise(pb.run.samples, attitudes, pb.jitter, pb.scenario.sim.seed + 1);
+}
+
+Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
+  Problem pb;
+  pb.source = opt.source;
+  pb.simulated = pb.source.simulated();
+  const auto log_dir = std::filesystem::path(pb.source.log_path).parent_path();
+  pb.scenario = opt.scenario.load(pb.simulated ? std::filesystem::path() : log_dir.empty() ? "." : log_dir);
+  if (pb.simulated) pb.source.simulation = pb.scenario.sim;
+  pb.start = start_config(pb.scenario, o, opt.start_scale);
+  pb.jitter = opt.base_velocity_mm_s * 1e-3;
+  return pb;
+}
+
+/// The search, with its trace in DIR/tune_trace.csv, one row per filter run, in the units of the keys.
+filter::TuneResult search(const Problem& pb, const filter::TuneOptions& o, const std::filesystem::path& out) {
+  std::ofstream trace(out / "tune_trace.csv");
+  trace << "evaluation,stage";
+  for (const TuneParam p : o.params) trace << ',' << unit(p).key;
+  trace << ",log_likelihood,objective\n";
+  const int expected = o.max_evals + (o.hessian ? 2 * static_cast<int>(o.params.size() * o.params.size()) : 0);
+  Progress progress("tune");
+  const filter::TuneResult r = filter::tune(pb.run, pb.start, o, [&](const filter::TuneEvaluation& e) {
+    trace << e.index << ',' << e.stage;
+    for (std::size_t i = 0; i < e.values.size(); ++i) trace << ',' << format_double(e.values[i] / unit(o.params[i]).si);
+    trace << ',' << format_double(e.log_likelihood) << ',' << format_double(e.objective) << '\n';
+    progress.update(std::min(1.0, e.index / static_cast<double>(expected)));
+  });
+  trace.close();
+  if (!trace) throw std::runtime_error((out / "tune_trace.csv").string() + ": cannot write the trace");
+  return r;
+}
+
+/// DIR/tuned.yaml: the scenario with the tuned filter.
+std::filesystem::path write_tuned(const config::Scenario& scenario, const filter::TuneResult& r,
+                                  const std::filesystem::path& out) {
+  config::Scenario tuned = scenario;
+  tuned.filter = r.config;
+  tuned.description = "tuned by rins tune (" + std::to_string(r.evaluations) + " evaluations); " + scenario.description;
+  const auto tuned_path = out / "tuned.yaml";
+  config::write_resolved(tuned, tuned_path.string());
+  return tuned_path;
+}
+
+/// The table of start and tuned values (and, simulated, the truth).
+void print_table(std::ostream& os, const Problem& pb, const filter::TuneResult& r) {
+  os << "parameter     " << pad("start", 11) << pad("tuned", 11) << pad("σ(ln)", 8)
+     << (pb.simulated ? pad("truth", 11) + pad("tuned/truth", 13) : "") << "  unit\n";
+  for (std::size_t i = 0; i < r.params.size(); ++i) {
+    const TuneParam p = r.params[i];
+    const Unit u = unit(p);
+    std::string name = filter::name(p);
+    name.resize(std::max<std::size_t>(name.size(), 14), ' ');
+    os << name << pad(fmt(r.start[i] / u.si), 11) << pad(fmt(r.values[i] / u.si), 11)
+       << pad(std::isnan(r.sigma_ln[i]) ? "-" : fmt(r.sigma_ln[i], "%.3f"), 8);
+    if (pb.simulated) {
+      const double t = filter::truth_equivalent(pb.scenario.sim.noise, p, pb.jitter);
+      os << pad(t > 0.0 ? fmt(t / u.si) : "none", 11) << pad(t > 0.0 ? fmt(r.values[i] / t, "%.3f") : "-", 13);
+    }
+    os << "  " << u.label << (r.at_bound[i] ? "  (at a bound)" : "") << '\n';
+  }
+}
+
+void print(std::ostream& os, const Options& opt, const Problem& pb, const filter::TuneOptions& o,
+           const filter::TuneResult& r, double wall, const std::filesystem::path& out,
+           const std::filesystem::path& tuned_path) {
+  os << "tune: " << pb.run.samples.size() << " samples, " << (pb.simulated ? "simulated" : pb.source.log_path)
+     << ", start ×" << fmt(opt.start_scale) << ", " << opt.algorithm << '\n';
+  print_table(os, pb, r);
+  os << "log-likelihood: start " << fmt(r.start_log_likelihood, "%.3f") << ", tuned " << fmt(r.log_likelihood, "%.3f")
+     << (o.priors.empty() ? "" : ", with the prior " + fmt(r.objective, "%.3f")) << '\n'
+     << "evaluations: " << r.evaluations << " + " << r.hessian_evaluations << " (Hessian); " << r.stop_reason << "; "
+     << fmt(wall, "%.1f") << " s wall time\n";
+  for (std::size_t i = 0; i < r.params.size(); ++i)
+    if (!r.at_bound[i] && (std::isnan(r.sigma_ln[i]) || r.sigma_ln[i] > 1.0) && o.hessian)
+      os << "note: " << filter::name(r.params[i])
+         << " is not identified by this run (flat likelihood): fix it, or give it a --prior\n";
+    else if (r.at_bound[i])
+      os << "note: " << filter::name(r.params[i]) << " ended at a bound of the search (--bound-decades)\n";
+  if (pb.simulated)
+    os << "truth: ARW, VRW as simulated; bias random walks sqrt(2σ²/τ) of the Gauss–Markov biases; "
+       << (pb.jitter > 0.0 ? "ZUPT: the σ of the added base velocity"
+                           : "ZUPT: none (the simulated base is perfectly still; the likelihood drives the "
+                             "ZUPT σ down until it no longer matters, below about 1 µm/s)")
+       << '\n';
+  os << "  tuned scenario  " << tuned_path.string() << '\n'
+     << "  trace           " << (out / "tune_trace.csv").string() << '\n';
+}
+
+void run(const Options& opt) {
+  const filter::TuneOptions o = tune_options(opt);
+  Problem pb = load_problem(opt, o);
+  const std::filesystem::path out = prepare_output_dir(opt.out);
+  const WallClock clock;
+  read_run(pb);
+  note("tuning " + std::to_string(o.params.size()) + " parameters over " + std::to_string(pb.run.samples.size()) +
+       " samples (" + fmt(pb.run.samples.back().t - pb.run.first.t, "%.1f") + " s), ZUPT gate off");
+  const filter::TuneResult r = search(pb, o, out);
+  const std::filesystem::path tuned_path = write_tuned(pb.scenario, r, out);
+  const double wall = clock.seconds();
+  print(std::cout, opt, pb, o, r, wall, out, tuned_path);
+}
+
 }  // namespace
 
 Command add_tune(CLI::App& app) {
-  struct Options {
-    ScenarioOptions scenario;
-    SampleSource source;
-    std::string out = "out/tune";
-    std::string params = "arw,vrw,gyro_bias_rw,accel_bias_rw,zupt";
-    std::string algorithm = "bobyqa";
-    std::vector<std::string> priors;
-    double start_scale = 1.0;
-    double base_velocity_mm_s = 0.0;
-    filter::TuneOptions tune;
-  };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
       app, "tune",
       "Choose the filter's noise parameters by maximizing the innovation log-likelihood of a log or of the scenario "
       "simulated on the fly (ZUPT gate off while tuning): print start and tuned values; write DIR/tuned.yaml (the "
       "scenario with the tuned filter noise) and DIR/tune_trace.csv");
-  opt->scenario.add_to(*sub, /*overrides=*/true);
-  CLI::Option* log = sub->add_option("--log", opt->source.log_path,
-                                     "IMU log (CSV) of a run; default: simulate the scenario");
-  sub->get_option("--config")
-      ->description("scenario YAML file (default: scenario.resolved.yaml beside the log if there is one, else " +
-                    std::string(kDefaultScenario) + ")");
-  sub->add_option("--max-interval-ratio", opt->source.reader.max_interval_ratio,
-                  "reject a time interval longer than this many times the first interval (0: no check)")
-      ->capture_default_str()
-      ->needs(log);
-  sub->add_option("--params", opt->params, "parameters to tune, comma-separated, of: arw, vrw, gyro_bias_rw, "
-                                           "accel_bias_rw, zupt, dbeta_rw, lever_arm_rw")
-      ->capture_default_str();
-  sub->add_option("--start-scale", opt->start_scale, "multiply the starting values of the tuned parameters by K")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--max-evals", opt->tune.max_evals, "evaluations (filter runs) of the search; the Hessian adds 2n²")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--algorithm", opt->algorithm, "NLopt derivative-free method: bobyqa, sbplx, neldermead")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"bobyqa", "sbplx", "neldermead"}));
-  sub->add_option("--bound-decades", opt->tune.bound_decades, "search within the start ± this many decades")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--prior", opt->priors,
-                  "Gaussian prior on ln p, NAME=VALUE[:SIGMA_LN] (VALUE in the key's units, e.g. from rins allan; "
-                  "SIGMA_LN default 0.3); repeatable");
-  sub->add_option("--threads", opt->tune.threads, "parallel filter runs of the curvature probe and the Hessian")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--base-velocity-noise-mm-s", opt->base_velocity_mm_s,
-                  "simulation only: add a white base velocity of this σ per axis (gives the ZUPT noise a truth)")
-      ->excludes(log)
-      ->check(CLI::NonNegativeNumber);
-  sub->add_flag("!--no-hessian", opt->tune.hessian, "skip the finite-difference Hessian (no σ)");
-  sub->add_option("--out", opt->out, "output directory")->capture_default_str();
-  for (const char* name : {"--seed", "--duration-s"}) sub->get_option(name)->excludes(log);
-  return {sub, [opt] {
-            filter::TuneOptions o = opt->tune;
-            o.params = parse_params(opt->params);
-            o.algorithm = opt->algorithm == "sbplx"        ? filter::TuneAlgorithm::sbplx
-                          : opt->algorithm == "neldermead" ? filter::TuneAlgorithm::neldermead
-                                                           : filter::TuneAlgorithm::bobyqa;
-            for (const std::string& p : opt->priors) o.priors.push_back(parse_prior(p));
-            SampleSource source = opt->source;
-            const bool simulated = source.simulated();
-            const auto log_dir = std::filesystem::path(source.log_path).parent_path();
-            config::Scenario scenario = opt->scenario.load(simulated ? std::filesystem::path() : log_dir.empty() ? "." : log_dir);
-            if (simulated) source.simulation = scenario.sim;
-            filter::FilterConfig start = scenario.filter;
-            for (const TuneParam p : o.params) {
-              if (!(filter::value(start, p) > 0.0))
-                throw InputError(std::string("tune: the starting ") + unit(p).key +
-                                 " of the scenario is 0; give it a value > 0 to tune it (the search is over its log)");
-              filter::value(start, p) *= opt->start_scale;
-            }
-            const std::filesystem::path out = prepare_output_dir(opt->out);
-            const WallClock clock;
-
-            // the run in memory
-            filter::TuningRun run;
-            std::vector<Eigen::Quaterniond> attitudes;
-            {
-              Progress progress("read");
-              SampleStream stream(source);
-              run.first = stream.sample();
-              run.initial = initial_nav_state(scenario, run.first);
-              run.prior = scenario.prior;
-              run.site = scenario.sim.site.position;
-              while (stream.next()) {
-                run.samples.push_back(stream.sample());
-                if (simulated) attitudes.push_back(stream.truth()->q_s_n);
-                if (stream.count() % kProgressEvery == 0) progress.update(stream.fraction());
-              }
-            }
-            if (run.samples.empty()) throw InputError("tune: the run has no samples after the initial epoch");
-            const double jitter = opt->base_velocity_mm_s * 1e-3;
-            if (jitter > 0.0) filter::add_base_velocity_noise(run.samples, attitudes, jitter, scenario.sim.seed + 1);
-
-            note("tuning " + std::to_string(o.params.size()) + " parameters over " +
-                 std::to_string(run.samples.size()) + " samples (" +
-                 fmt(run.samples.back().t - run.first.t, "%.1f") + " s), ZUPT gate off");
-
-            // the trace, one row per filter run, in the units of the keys
-            std::ofstream trace(out / "tune_trace.csv");
-            trace << "evaluation,stage";
-            for (const TuneParam p : o.params) trace << ',' << unit(p).key;
-            trace << ",log_likelihood,objective\n";
-            const int expected = o.max_evals + (o.hessian ? 2 * static_cast<int>(o.params.size() * o.params.size()) : 0);
-            Progress progress("tune");
-            const filter::TuneResult r = filter::tune(run, start, o, [&](const filter::TuneEvaluation& e) {
-              trace << e.index << ',' << e.stage;
-              for (std::size_t i = 0; i < e.values.size(); ++i) trace << ',' << format_double(e.values[i] / unit(o.params[i]).si);
-              trace << ',' << format_double(e.log_likelihood) << ',' << format_double(e.objective) << '\n';
-              progress.update(std::min(1.0, e.index / static_cast<double>(expected)));
-            });
-            trace.close();
-            if (!trace) throw std::runtime_error((out / "tune_trace.csv").string() + ": cannot write the trace");
-
-            config::Scenario tuned = scenario;
-            tuned.filter = r.config;
-            tuned.description = "tuned by rins tune (" + std::to_string(r.evaluations) + " evaluations); " +
-                                scenario.description;
-            const auto tuned_path = out / "tuned.yaml";
-            config::write_resolved(tuned, tuned_path.string());
-            const double wall = clock.seconds();
-
-            std::cout << "tune: " << run.samples.size() << " samples, " << (simulated ? "simulated" : source.log_path)
-                      << ", start ×" << fmt(opt->start_scale) << ", " << opt->algorithm << '\n';
-            std::cout << "parameter     " << pad("start", 11) << pad("tuned", 11) << pad("σ(ln)", 8)
-                      << (simulated ? pad("truth", 11) + pad("tuned/truth", 13) : "") << "  unit\n";
-            for (std::size_t i = 0; i < r.params.size(); ++i) {
-              const TuneParam p = r.params[i];
-              const Unit u = unit(p);
-              std::string name = filter::name(p);
-              name.resize(std::max<std::size_t>(name.size(), 14), ' ');
-              std::cout << name << pad(fmt(r.start[i] / u.si), 11) << pad(fmt(r.values[i] / u.si), 11)
-                        << pad(std::isnan(r.sigma_ln[i]) ? "-" : fmt(r.sigma_ln[i], "%.3f"), 8);
-              if (simulated) {
-                const double t = filter::truth_equivalent(scenario.sim.noise, p, jitter);
-                std::cout << pad(t > 0.0 ? fmt(t / u.si) : "none", 11) << pad(t > 0.0 ? fmt(r.values[i] / t, "%.3f") : "-", 13);
-              }
-              std::cout << "  " << u.label << (r.at_bound[i] ? "  (at a bound)" : "") << '\n';
-            }
-            std::cout << "log-likelihood: start " << fmt(r.start_log_likelihood, "%.3f") << ", tuned "
-                      << fmt(r.log_likelihood, "%.3f") << (o.priors.empty() ? "" : ", with the prior " + fmt(r.objective, "%.3f"))
-                      << '\n'
-                      << "evaluations: " << r.evaluations << " + " << r.hessian_evaluations << " (Hessian); "
-                      << r.stop_reason << "; " << fmt(wall, "%.1f") << " s wall time\n";
-            for (std::size_t i = 0; i < r.params.size(); ++i)
-              if (!r.at_bound[i] && (std::isnan(r.sigma_ln[i]) || r.sigma_ln[i] > 1.0) && o.hessian)
-                std::cout << "note: " << filter::name(r.params[i])
-                          << " is not identified by this run (flat likelihood): fix it, or give it a --prior\n";
-              else if (r.at_bound[i])
-                std::cout << "note: " << filter::name(r.params[i]) << " ended at a bound of the search (--bound-decades)\n";
-            if (simulated)
-              std::cout << "truth: ARW, VRW as simulated; bias random walks sqrt(2σ²/τ) of the Gauss–Markov biases; "
-                        << (jitter > 0.0 ? "ZUPT: the σ of the added base velocity"
-                                         : "ZUPT: none (the simulated base is perfectly still; the likelihood drives the "
-                                           "ZUPT σ down until it no longer matters, below about 1 µm/s)")
-                        << '\n';
-            std::cout << "  tuned scenario  " << tuned_path.string() << '\n'
-                      << "  trace           " << (out / "tune_trace.csv").string() << '\n';
-          }};
+  add_options(*sub, *opt);
+  return {sub, [opt] { run(*opt); }};
 }
 
 }  // namespace rins::tools::cli
