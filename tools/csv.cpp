@@ -191,8 +191,8 @@ CsvWriter::~CsvWriter() {
 
 void CsvWriter::write_row(std::span<const double> values) {
   if (values.size() != num_columns_)
-    throw std::invalid_argument(path_ + ": row of " + std::to_string(values.size()) + " values for " +
-                                std::to_string(num_columns_) + " columns");
+    throw std::logic_error(path_ + ": row of " + std::to_string(values.size()) + " values for " +
+                           std::to_string(num_columns_) + " columns");
   if (file_ == nullptr) throw std::logic_error(path_ + ": write after close");
   char line[32 * 64];
   char* p = line;

@@ -96,7 +96,7 @@ class CsvWriter {
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
-  /// One row; values.size() must equal the number of columns (std::invalid_argument).
+  /// One row; values.size() must equal the number of columns (std::logic_error).
   void write_row(std::span<const double> values);
   /// Flush and close; throws std::runtime_error if anything failed to reach the file.
   void close();

@@ -110,8 +110,8 @@ ImuLogWriter::ImuLogWriter(const std::string& path, std::span<const std::string>
 
 void ImuLogWriter::write(const models::ImuSample& s, std::span<const double> extra) {
   if (extra.size() != row_.size() - kImuColumns.size())
-    throw std::invalid_argument(csv_.path() + ": " + std::to_string(extra.size()) + " extra values for " +
-                                std::to_string(row_.size() - kImuColumns.size()) + " extra columns");
+    throw std::logic_error(csv_.path() + ": " + std::to_string(extra.size()) + " extra values for " +
+                           std::to_string(row_.size() - kImuColumns.size()) + " extra columns");
   row_[0] = s.t;
   put3(&row_[1], s.dtheta);
   put3(&row_[4], s.dvel);
@@ -182,7 +182,7 @@ void NavWriter::write(const nav::NavState& s, const models::TruthState* truth) {
   std::array<double, kNavColumns.size()> row{};
   put_state(row.data(), s.t, s.q_s_n, s.v_n, s.position);
   if (with_errors_) {
-    if (truth == nullptr) throw std::invalid_argument(csv_.path() + ": the error columns need the truth");
+    if (truth == nullptr) throw std::logic_error(csv_.path() + ": the error columns need the truth");
     errors_ = nav_errors(s, *truth);
     put_error(&row[11], errors_.phi_n, 1.0 / units::kArcsecToRad);
     put_error(&row[14], errors_.dv_n);

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,22 @@ TEST(ImuLog, ExtraColumnsAreKeptByName) {
     ++k;
   }
   EXPECT_EQ(k, 3);
+}
+
+TEST(ImuLog, AWriteOfTheWrongWidthIsAnInternalErrorNotBadInput) {
+  // the caller's mistake, not the input's: std::logic_error (exit 1), not std::invalid_argument (exit 2)
+  const std::string path = (test_dir() / "imu.csv").string();
+  const std::vector<std::string> extra = {"temp_c"};
+  tools::ImuLogWriter w(path, extra);
+  const double two[] = {20.0, 5.0};
+  try {
+    w.write(models::ImuSample{}, two);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    ADD_FAILURE() << "std::invalid_argument: " << e.what();
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 extra values for 1 extra columns"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImuLog, ToleratesCrLfSpacesAndTrailingBlankLines) {
