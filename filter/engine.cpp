@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace rins::filter {
 
@@ -14,6 +15,27 @@ const char* to_string(ModelVerdict::Fit f) noexcept {
   return "?";
 }
 
+namespace {
+
+/// Mean and variance of a χ²(3) variable conditioned on being below `gate` (gate <= 0: none).
+/// With F_k the χ²(k) CDF: P = F_3(g), E[X; X<g] = 3 F_5(g), E[X²; X<g] = 15 F_7(g), and for odd k
+/// F_{k+2}(x) = F_k(x) − (x/2)^{k/2} e^{−x/2} / Γ(k/2 + 1).
+void truncated_chi2_3(double gate, double& mean, double& var) noexcept {
+  if (!(gate > 0.0)) {
+    mean = 3.0;
+    var = 6.0;
+    return;
+  }
+  const double h = 0.5 * gate;
+  const double F3 = std::erf(std::sqrt(h)) - std::sqrt(4.0 * h / std::numbers::pi) * std::exp(-h);
+  const double F5 = F3 - std::pow(h, 1.5) * std::exp(-h) / std::tgamma(2.5);
+  const double F7 = F5 - std::pow(h, 2.5) * std::exp(-h) / std::tgamma(3.5);
+  mean = 3.0 * F5 / F3;
+  var = 15.0 * F7 / F3 - mean * mean;
+}
+
+}  // namespace
+
 ModelVerdict model_verdict(const FilterStats& s, double gate_chi2) noexcept {
   ModelVerdict v;
   v.zupts = s.zupt_accepted + s.zupt_rejected;
@@ -21,10 +43,12 @@ ModelVerdict model_verdict(const FilterStats& s, double gate_chi2) noexcept {
   v.rejected_fraction = static_cast<double>(s.zupt_rejected) / static_cast<double>(v.zupts);
   const double k = static_cast<double>(s.zupt_accepted);
   v.nis_mean = s.zupt_accepted > 0 ? s.zupt_nis_sum / k : 0.0;
-  // χ²(3) has variance 6; the gate truncates its tail, which lowers the mean by less than 0.02
-  const double half = ModelVerdict::kBandSigmas * std::sqrt(6.0 / std::max(k, 1.0));
-  v.nis_low = 3.0 - half;
-  v.nis_high = 3.0 + half;
+  double mean = 0.0, var = 0.0;
+  truncated_chi2_3(gate_chi2, mean, var);
+  const double half = std::max(ModelVerdict::kBandSigmas * std::sqrt(var / std::max(k, 1.0)),
+                               ModelVerdict::kNisTolerance * mean);
+  v.nis_low = mean - half;
+  v.nis_high = mean + half;
   if (v.zupts < ModelVerdict::kMinZupts) return v;
   const bool gated_out = gate_chi2 > 0.0 && v.rejected_fraction >= ModelVerdict::kMaxRejected;
   const bool nis_low = v.nis_mean < v.nis_low, nis_high = v.nis_mean > v.nis_high;

@@ -55,13 +55,18 @@ struct ModelVerdict {
   /// The gate at 16.27 rejects 0.1 % of the ZUPTs of a consistent filter; ten times that is a
   /// model that does not describe the data.
   static constexpr double kMaxRejected = 0.01;
-  /// Half-width of the NIS-mean band in standard errors of a mean of χ²(3) draws (99.9 % two-sided).
+  /// The NIS-mean band is centred on the mean of χ²(3) truncated at the gate (what a consistent
+  /// filter's accepted ZUPTs give) and is the wider of 3.29 standard errors of that mean (99.9 %
+  /// two-sided, for white innovations) and ±kNisTolerance of it: a covariance that is off by a few
+  /// per cent is still a model that fits (`rins consistency` tests that finer), one that is off by
+  /// more is not.
   static constexpr double kBandSigmas = 3.29;
+  static constexpr double kNisTolerance = 0.05;
 
   Fit fit = Fit::TooEarly;
   std::uint64_t zupts = 0;          ///< ZUPTs made (accepted + rejected by the gate)
   double rejected_fraction = 0.0;   ///< rejected by the gate / made
-  double nis_mean = 0.0;            ///< mean NIS of the accepted ZUPTs (3 dof: 3 when consistent)
+  double nis_mean = 0.0;            ///< mean NIS of the accepted ZUPTs (3 dof: about 2.98 when consistent, gate 16.27)
   double nis_low = 0.0, nis_high = 0.0;  ///< the band of nis_mean
   /// Static text naming what failed ("" when it fits): for the host's log.
   const char* reason = "";

@@ -1,7 +1,8 @@
 # tests/consistency: the chi-square quantile, Monte Carlo consistency of the calibration filter
 # (`rins consistency`), observability of rotation schemes (`rins observability`).
 rins_add_test(test_chi2 test_chi2.cpp)
-rins_add_test(test_consistency test_consistency.cpp)
+rins_add_test(test_consistency test_consistency.cpp
+  LONG "Consistency.ZuptsAtEverySampleStayConsistentThroughTheFlips:Consistency.TunedFilterIsConsistentOverFiftyRuns")
 rins_add_test(test_observability test_observability.cpp)
 
 # command line (short runs): rins_consistency_cli(<name> <exit code> <regex> <args...>)

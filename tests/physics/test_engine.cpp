@@ -125,6 +125,15 @@ TEST(Engine, NoVerdictBeforeEnoughZupts) {
   st.zupt_rejected = 20;  // 2 % gated
   EXPECT_EQ(filter::model_verdict(st, 16.27).fit, filter::ModelVerdict::Fit::DoesNotFit);
   EXPECT_EQ(filter::model_verdict(st, 0.0).fit, filter::ModelVerdict::Fit::Fits);  // no gate: no rejection test
+  // the band is centred on the mean of chi2(3) truncated at the gate: 2.984637 at 16.27 (numerical
+  // integration of the density), 3 without a gate
+  const filter::ModelVerdict v = filter::model_verdict(st, 16.27);
+  EXPECT_NEAR(0.5 * (v.nis_low + v.nis_high), 2.984637, 1e-6);
+  const filter::ModelVerdict w = filter::model_verdict(st, 0.0);
+  EXPECT_NEAR(0.5 * (w.nis_low + w.nis_high), 3.0, 1e-12);
+  st.zupt_rejected = 0;
+  st.zupt_nis_sum = 1000 * 3.3;  // a covariance 10 % too small
+  EXPECT_EQ(filter::model_verdict(st, 16.27).fit, filter::ModelVerdict::Fit::DoesNotFit);
 }
 
 }  // namespace
