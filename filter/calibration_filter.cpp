@@ -281,9 +281,7 @@ bool CalibrationFilter::zupt() {
 
 Eigen::Vector3d CalibrationFilter::enu_offset(const models::Geodetic& ref, const models::Geodetic& p) const {
   // p − ref in local ENU metres about ref, with the radii of the Earth cache
-  const double rm = earth_.rm + ref.height_m, rn = earth_.rn + ref.height_m;
-  return {(p.lon_rad - ref.lon_rad) * rn * std::cos(ref.lat_rad), (p.lat_rad - ref.lat_rad) * rm,
-          p.height_m - ref.height_m};
+  return models::position_difference_enu(p, ref, earth_.rm, earth_.rn);
 }
 
 template <Block B>

@@ -54,7 +54,7 @@ ModelVerdict model_verdict(const FilterStats& s, double gate_chi2) noexcept {
   const bool nis_low = v.nis_mean < v.nis_low, nis_high = v.nis_mean > v.nis_high;
   v.fit = gated_out || nis_low || nis_high ? ModelVerdict::Fit::DoesNotFit : ModelVerdict::Fit::Fits;
   if (gated_out)
-    v.reason = "the gate rejects 1 % of the ZUPTs or more (0.1 % expected)";
+    v.reason = "the gate rejects 1 % of the ZUPTs or more";
   else if (nis_high)
     v.reason = "the ZUPT innovations are larger than the covariance predicts (NIS mean above its band)";
   else if (nis_low)

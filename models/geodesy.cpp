@@ -12,9 +12,12 @@ Eigen::Matrix3d C_b_to_n(const Site& site) {
 }
 
 Eigen::Vector3d position_difference_enu(const Geodetic& p, const Geodetic& ref) {
-  const double rm = earth::radius_meridian(ref.lat_rad) + ref.height_m;
-  const double rn = earth::radius_transverse(ref.lat_rad) + ref.height_m;
-  return {rotation::wrap_pi(p.lon_rad - ref.lon_rad) * rn * std::cos(ref.lat_rad), (p.lat_rad - ref.lat_rad) * rm,
+  return position_difference_enu(p, ref, earth::radius_meridian(ref.lat_rad), earth::radius_transverse(ref.lat_rad));
+}
+
+Eigen::Vector3d position_difference_enu(const Geodetic& p, const Geodetic& ref, double rm, double rn) {
+  const double rm_h = rm + ref.height_m, rn_h = rn + ref.height_m;
+  return {rotation::wrap_pi(p.lon_rad - ref.lon_rad) * rn_h * std::cos(ref.lat_rad), (p.lat_rad - ref.lat_rad) * rm_h,
           p.height_m - ref.height_m};
 }
 

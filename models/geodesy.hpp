@@ -24,6 +24,9 @@ Eigen::Matrix3d C_b_to_n(const Site& site);
 /// Position of `p` relative to `ref` in metres ENU, on the radii of curvature at `ref`; the
 /// longitude difference is wrapped to (−π, π].
 Eigen::Vector3d position_difference_enu(const Geodetic& p, const Geodetic& ref);
+/// The same with the meridian and transverse radii of curvature (m, without the height) given by
+/// the caller, e.g. from a cache of earth::Local in a real-time loop.
+Eigen::Vector3d position_difference_enu(const Geodetic& p, const Geodetic& ref, double rm, double rn);
 
 /// `ref` moved by an ENU offset (m), on the radii of curvature at `ref` (the inverse of the
 /// above); the longitude is wrapped to (−π, π].

@@ -184,6 +184,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   out.t1 = stream.sample().t;
   out.estimate = f.estimate();
   out.stats = f.stats();
+  out.model = filter::model_verdict(out.stats, scenario.filter.gate_chi2);
   out.health_message = f.health_message();
   out.table = filter::calibration_table(out.estimate, f.covariance(), scenario.prior,
                                         out.have_truth ? std::optional(*truth_now()) : std::nullopt);

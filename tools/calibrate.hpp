@@ -10,6 +10,7 @@
 
 #include "config/scenario.hpp"
 #include "filter/calibration_filter.hpp"
+#include "filter/engine.hpp"
 #include "filter/offline/report.hpp"
 #include "tools/offline.hpp"
 #include "tools/pipeline.hpp"
@@ -32,6 +33,7 @@ struct CalibrateSummary {
   bool truth_from_scenario = false;  ///< parameters from the scenario, states from a truth file
   filter::Estimate estimate;         ///< final
   filter::FilterStats stats;
+  filter::ModelVerdict model;        ///< whether the error model fits the ZUPTs of the run
   std::string health_message;        ///< the last failed covariance check
   std::size_t samples = 0;           ///< pushed into the filter (t0 not counted)
   double t0 = 0.0, t1 = 0.0;

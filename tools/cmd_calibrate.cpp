@@ -126,6 +126,10 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
      << " skipped at ramp kinks, " << st.health_failures
      << " covariance health failures; " << fixed(s.wall_s, 3) << " s wall time, "
      << fixed(s.wall_s > 0.0 ? static_cast<double>(s.samples) / s.wall_s : 0.0, 0) << " samples/s\n";
+  const filter::ModelVerdict& m = s.model;
+  os << "model: " << filter::to_string(m.fit) << " (ZUPT NIS mean " << fixed(m.nis_mean, 3) << ", band "
+     << fixed(m.nis_low, 3) << ".." << fixed(m.nis_high, 3) << "; " << fixed(100.0 * m.rejected_fraction, 2)
+     << " % rejected by the gate, 0.1 % expected)" << (*m.reason ? ": " : "") << m.reason << '\n';
   print_nav_line(os, "prior", s.nav_prior);
   print_nav_line(os, "final", s.nav_final);
   if (s.have_truth)
@@ -147,6 +151,7 @@ Command add_calibrate(CLI::App& app) {
     LogOptions log;
     CalibrateInputs in;
     std::string out = "out/calibrate";
+    ExitCode exit_code = kOk;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
@@ -181,7 +186,18 @@ Command add_calibrate(CLI::App& app) {
             if (s.stats.health_failures > 0)
               note("warning: " + std::to_string(s.stats.health_failures) +
                    " covariance health failures; the last: " + s.health_message);
-          }};
+            if (s.model.fit == filter::ModelVerdict::Fit::DoesNotFit) {
+              note("warning: the filter's error model does not fit this data (" + std::string(s.model.reason) +
+                   "): its estimates and their sigma cannot be trusted. Likely causes: calibration errors outside "
+                   "the filter's 21 states (the full size effect: the x accelerometer's lever arm, lever-arm "
+                   "components along x, the four other installation angles, scale factors), gimbal motion the "
+                   "lever-arm compensation does not follow (servo lag), a base that moved, or mistuned noise. "
+                   "Next steps: rins tune on this log for the noise, rins consistency on a simulation of this "
+                   "hardware. Every output is written; exit status " + std::to_string(kModelDoesNotFit) + ".");
+              opt->exit_code = kModelDoesNotFit;
+            }
+          },
+          [opt] { return opt->exit_code; }};
 }
 
 }  // namespace rins::tools::cli

@@ -11,7 +11,7 @@ enum ExitCode : int {
   kInternal = 1,         ///< a runtime failure that is not the input's fault: a solver, the optimizer, a write
   kBadInput = 2,         ///< bad usage or bad input: the command line, an option value, a scenario or log file
   kInconsistent = 3,     ///< rins consistency: a gated check of the filter is outside its bounds
-  kModelDoesNotFit = 4,  ///< reserved for the model verdict: the error model does not fit the data
+  kModelDoesNotFit = 4,  ///< rins calibrate: the filter's error model does not fit the data (outputs written)
 };
 
 /// An exit code and what it means, for the help text.
@@ -25,7 +25,7 @@ inline constexpr ExitCodeMeaning kExitCodes[] = {
     {kInternal, "internal failure (a solver, the optimizer, a write; not the input's fault)"},
     {kBadInput, "bad usage or bad input (an option value, a scenario or log file)"},
     {kInconsistent, "rins consistency: the filter is inconsistent"},
-    {kModelDoesNotFit, "reserved: the error model does not fit the data"},
+    {kModelDoesNotFit, "rins calibrate: the error model does not fit the data (every output still written)"},
 };
 
 /// One line for the footer of every command: the codes any command may return (0, 1, 2).

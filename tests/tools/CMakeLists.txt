@@ -119,6 +119,18 @@ file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
 rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: Δβ and the lever arms must be random constants"
   smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # the table of exit codes in the help, from tools/exit_codes.hpp
-rins_cli_test(cli_help_exit_codes 0 "^  4  reserved" --help)
+rins_cli_test(cli_help_exit_codes 0 "^  4  rins calibrate: the error model does not fit" --help)
+
+# the model verdict of rins calibrate: fits on the paper's model; on the full size effect (outside
+# the 21 states) it says so and exits 4 after writing every output
+rins_cli_test(cli_calibrate_model_fits 0 "^model: fits \\(ZUPT NIS mean"
+  calibrate --duration-s 600 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_model_fits)
+rins_cli_test(cli_calibrate_model_does_not_fit 4 "rins: warning: the filter.s error model does not fit this data \\(the gate rejects"
+  calibrate --config config/zhang2015-full-size-effect.yaml --duration-s 1300 --no-smooth --no-fit
+  --out ${RINS_CLI_OUT}/cal_model_misfit)
+set_tests_properties(cli_calibrate_model_does_not_fit PROPERTIES FIXTURES_SETUP rins_cli_misfit)
+add_test(NAME cli_calibrate_model_does_not_fit_writes_everything
+  COMMAND bash -c "for f in states.csv calibration.yaml nav_prior.csv nav_final.csv scenario.resolved.yaml; do test -s $0/$f || { echo missing $f; exit 1; }; done" ${RINS_CLI_OUT}/cal_model_misfit)
+set_tests_properties(cli_calibrate_model_does_not_fit_writes_everything PROPERTIES FIXTURES_REQUIRED rins_cli_misfit)
 
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
