@@ -106,7 +106,8 @@ void add_options(CLI::App& sub, Options& opt) {
                  "noise-free, so the a-posteriori velocity NEES is far below its bounds for any ZUPT sigma")
       ->capture_default_str()
       ->check(CLI::IsMember({"prior", "posterior"}));
-  sub.add_option("--min-fraction", opt.min_fraction, "fraction of epochs inside the bounds a gated check needs")
+  sub.add_option("--min-fraction", opt.min_fraction,
+                 "fraction of epochs inside the bounds a gated 'epochs' check (and the NIS, whiteness) needs")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   sub.add_option("--skip-s", opt.mc.skip_s, "epochs before this time are not counted")->capture_default_str();
@@ -118,9 +119,18 @@ void add_options(CLI::App& sub, Options& opt) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub.add_option("--out", opt.out, "output directory")->capture_default_str();
-  sub.footer(exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
-             ": the filter is inconsistent: a gated check has a fraction of epochs inside its 95 % "
-             "bounds below --min-fraction (for whiteness: of the autocorrelations inside ±1.96/√K).");
+  sub.footer(
+      "Tests. A NEES check whose states are all driven by process noise ('epochs': with the shipped tuning "
+      "attitude, velocity, position, gyro_bias, accel_bias) passes if the fraction of the epochs from --skip-s "
+      "whose average NEES is inside its two-sided 95 % bounds is >= --min-fraction; so do the NIS and (for the "
+      "autocorrelations inside ±1.96/√K) the whiteness. A check with a state of zero process noise ('constant': a "
+      "random constant, with the shipped tuning dbeta, lever_arm_y, lever_arm_z and the whole state) keeps one "
+      "error draw per run and is informed only when the rotation excites it, so its per-epoch fraction is a few "
+      "correlated trials whatever --runs; it passes if the average NEES of the last epoch (an average of N "
+      "independent chi-square variables) is inside its two-sided 99 % bounds and the time-mean of the average NEES "
+      "is inside the per-epoch 95 % bounds. Each line of the table names its test, figure and bounds.\n" +
+      exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
+      ": the filter is inconsistent: a gated check fails its test.");
 }
 
 /// The gated checks and those of them that failed.
@@ -128,51 +138,78 @@ struct Gate {
   std::vector<std::string> gated;
   double min_fraction = 0.9;
   std::vector<std::string> failed;
-  /// "-" if `name` is not gated, else "ok" or "FAIL" (recorded).
-  const char* operator()(const std::string& name, double fraction) {
+  /// "-" if `name` is not gated, else "ok" or "FAIL" (recorded with `why`).
+  const char* operator()(const std::string& name, bool pass, const std::string& why) {
     const bool g = std::find(gated.begin(), gated.end(), name) != gated.end();
-    if (g && !(fraction >= min_fraction)) failed.push_back(name + " (" + fixed(fraction, 3) + ")");
-    return !g ? "-" : fraction >= min_fraction ? "ok" : "FAIL";
+    if (g && !pass) failed.push_back(name + " (" + why + ")");
+    return !g ? "-" : pass ? "ok" : "FAIL";
   }
 };
+
+std::string interval(const filter::Interval& b) { return "[" + fixed(b.lower, 3) + ", " + fixed(b.upper, 3) + "]"; }
+
+/// The test of NEES check `c` and its figures against their bounds, as the table's last column says it.
+std::string nees_verdict(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, std::size_t c,
+                         double min_fraction) {
+  if (r.test[c] == filter::NeesTest::PerEpoch)
+    return "inside " + fixed(ns.inside[c], 3) + (ns.inside[c] >= min_fraction ? " >= " : " < ") + fixed(min_fraction, 2);
+  const bool last_ok = r.last_bounds[c].contains(ns.last[c]), mean_ok = r.nees_bounds[c].contains(ns.mean[c]);
+  return "last " + fixed(ns.last[c], 3) + (last_ok ? " in " : " NOT in ") + interval(r.last_bounds[c]) + ", mean " +
+         fixed(ns.mean[c], 3) + (mean_ok ? " in " : " NOT in ") + interval(r.nees_bounds[c]);
+}
 
 /// The checks, one a row: NEES of each block (`ns`, gated; `other`: at the other side of the ZUPTs), NIS, whiteness.
 void print_table(std::ostream& os, const filter::ConsistencyResult& r, const filter::NeesSeries& ns,
                  const filter::NeesSeries& other, bool prior, Gate& gate) {
+  const filter::NeesAt at = prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior;
   os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
-     << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("gate", 6)
-     << pad(prior ? "mean after" : "mean before", 13) << '\n';
+     << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("last", 10) << pad(prior ? "after" : "before", 8)
+     << pad("test", 10) << pad("gate", 6) << "  figure against its bounds\n";
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
     const std::string name(filter::nees_check_name(c));
+    const std::string verdict = nees_verdict(r, ns, ci, gate.min_fraction);
+    const bool pass = filter::nees_check_passes(r, at, c, gate.min_fraction);
     os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
        << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
        << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
-       << pad(gate(name, ns.inside[ci]), 6) << pad(fixed(other.mean[ci], 3), 13) << '\n';
+       << pad(fixed(ns.last[ci], 3), 10) << pad(fixed(other.mean[ci], 3), 8)
+       << pad(filter::nees_test_name(r.test[ci]), 10) << pad(gate(name, pass, verdict), 6) << "  " << verdict << '\n';
   }
+  const std::string nis_verdict = "inside " + fixed(r.nis_inside, 3) + (r.nis_inside >= gate.min_fraction ? " >= " : " < ") +
+                                  fixed(gate.min_fraction, 2);
   os << pad(kNis, 13, true) << pad("3", 4) << pad(fixed(r.nis_mean, 3), 10) << pad(fixed(r.nis_bounds.lower, 3), 10)
      << pad(fixed(r.nis_bounds.upper, 3), 10) << pad(fixed(r.nis_inside, 3), 8) << pad(fixed(r.nis_below, 3), 8)
-     << pad(fixed(r.nis_above, 3), 8) << pad(gate(kNis, r.nis_inside), 6) << '\n';
+     << pad(fixed(r.nis_above, 3), 8) << pad("", 10) << pad("", 8) << pad("epochs", 10)
+     << pad(gate(kNis, r.nis_inside >= gate.min_fraction, nis_verdict), 6) << "  " << nis_verdict << '\n';
   os << pad(kWhiteness, 13, true) << "  autocorrelation of the normalized ZUPT innovations, lags 1.." << r.lags << ": "
      << fixed(r.whiteness_inside, 3) << " inside +-" << fixed(r.whiteness_bound, 4) << " (1.96/sqrt K), mean rho(1) "
-     << fixed(r.mean_rho1, 3) << "  " << gate(kWhiteness, r.whiteness_inside) << '\n';
+     << fixed(r.mean_rho1, 3) << "  "
+     << gate(kWhiteness, r.whiteness_inside >= gate.min_fraction,
+             "inside " + fixed(r.whiteness_inside, 3) + " < " + fixed(gate.min_fraction, 2))
+     << '\n';
+  os << "tests: epochs = fraction of the epochs whose ANEES is inside the per-epoch " << fixed(100 * r.confidence, 0)
+     << " % bounds >= --min-fraction; constant (a state of the check with zero process noise, a random constant "
+        "informed only when the rotation excites it) = the last epoch's ANEES inside its two-sided "
+     << fixed(100 * r.final_confidence, 0) << " % bounds and the time-mean ANEES inside the per-epoch bounds\n";
 }
 
 /// DIR/summary.csv: the table's numbers.
 void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, const filter::NeesSeries& other,
                    const std::filesystem::path& dir) {
   std::ofstream s(dir / "summary.csv");
-  s << "check,dof,mean,lower,upper,inside,below,above,mean_other\n";
+  s << "check,dof,mean,lower,upper,inside,below,above,mean_other,test,last,last_lower,last_upper\n";
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
     s << filter::nees_check_name(c) << ',' << filter::nees_check_dof(c) << ',' << ns.mean[ci] << ','
       << r.nees_bounds[ci].lower << ',' << r.nees_bounds[ci].upper << ',' << ns.inside[ci] << ',' << ns.below[ci]
-      << ',' << ns.above[ci] << ',' << other.mean[ci] << '\n';
+      << ',' << ns.above[ci] << ',' << other.mean[ci] << ',' << filter::nees_test_name(r.test[ci]) << ','
+      << ns.last[ci] << ',' << r.last_bounds[ci].lower << ',' << r.last_bounds[ci].upper << '\n';
   }
   s << "nis,3," << r.nis_mean << ',' << r.nis_bounds.lower << ',' << r.nis_bounds.upper << ',' << r.nis_inside << ','
-    << r.nis_below << ',' << r.nis_above << ",\n"
+    << r.nis_below << ',' << r.nis_above << ",,epochs,,,\n"
     << "whiteness,," << r.mean_rho1 << ',' << -r.whiteness_bound << ',' << r.whiteness_bound << ','
-    << r.whiteness_inside << ",,,\n";
+    << r.whiteness_inside << ",,,,,,,\n";
   if (!s) throw std::runtime_error((dir / "summary.csv").string() + ": cannot write");
 }
 
@@ -208,7 +245,7 @@ ExitCode run(const Options& opt) {
   os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << fixed(scenario.sim.duration_s, 0)
      << " s (seeds " << mc.first_seed << ".." << mc.first_seed + static_cast<std::uint64_t>(r.runs) - 1
      << "), filter noise x" << opt.noise_scale << ", ZUPT sigma " << fixed(1e3 * setup.filter.zupt_sigma_m_s, 4)
-     << " mm/s; epochs every " << mc.epoch_s << " s from " << mc.skip_s << " s, 95 % bounds of the average; NEES "
+     << " mm/s; epochs every " << mc.epoch_s << " s from " << mc.skip_s << " s, 95 % bounds of the average per epoch, 99 % of the last epoch's; NEES "
      << (prior ? "before" : "after") << " the epoch's ZUPT\n";
   print_table(os, r, ns, other, prior, gate);
   if (r.nis_excluded > 0)
@@ -217,12 +254,12 @@ ExitCode run(const Options& opt) {
      << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
   write_summary(r, ns, other, dir);
   if (gate.failed.empty()) {
-    os << "consistent: every gated check inside its bounds for >= " << opt.min_fraction << " of the epochs\n";
+    os << "consistent: every gated check passes its test\n";
     return kOk;
   }
   std::string list;
   for (const auto& f : gate.failed) list += (list.empty() ? "" : ", ") + f;
-  os << "INCONSISTENT: " << list << " below " << opt.min_fraction << '\n';
+  os << "INCONSISTENT: " << list << '\n';
   return kInconsistent;
 }
 

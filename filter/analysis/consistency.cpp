@@ -122,6 +122,22 @@ std::string_view nees_check_name(int check) {
 
 int nees_check_dof(int check) { return check == 0 ? L::kSize : L::blocks.at(static_cast<std::size_t>(check - 1)).dof; }
 
+NeesTest nees_check_test(int check, const FilterConfig& cfg) {
+  const Vector q = continuous_noise(cfg);
+  const int idx = check == 0 ? 0 : L::blocks.at(static_cast<std::size_t>(check - 1)).idx;
+  const bool constant = (q.segment(idx, nees_check_dof(check)).array() == 0.0).any();
+  return constant ? NeesTest::RandomConstant : NeesTest::PerEpoch;
+}
+
+std::string_view nees_test_name(NeesTest t) { return t == NeesTest::PerEpoch ? "epochs" : "constant"; }
+
+bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double min_fraction) {
+  const std::size_t c = static_cast<std::size_t>(check);
+  const NeesSeries& ns = r.at(at);
+  if (r.test.at(c) == NeesTest::PerEpoch) return ns.inside[c] >= min_fraction;
+  return r.last_bounds[c].contains(ns.last[c]) && r.nees_bounds[c].contains(ns.mean[c]);
+}
+
 namespace {
 
 /// eᵀ P⁻¹ e over one block, on the correlation scale (diagonal scaling does not change it).
@@ -290,6 +306,8 @@ void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
   if (!(o.epoch_s > 0.0) || !std::isfinite(o.epoch_s)) throw std::invalid_argument("consistency: epoch must be > 0 s");
   if (!(o.skip_s >= 0.0) || !(o.skip_s < setup.sim.duration_s))
     throw std::invalid_argument("consistency: skip must be >= 0 s and shorter than the run");
+  if (!(o.confidence > 0.0 && o.confidence < 1.0) || !(o.final_confidence > 0.0 && o.final_confidence < 1.0))
+    throw std::invalid_argument("consistency: confidences must be in (0, 1)");
   if (o.whiteness_lags < 1) throw std::invalid_argument("consistency: need at least one whiteness lag");
   validate(setup.filter);
 }
@@ -333,8 +351,10 @@ std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const Consistency
 void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
   const int n = r.runs;
   const std::size_t ne = r.t.size();
-  for (int c = 0; c < kNeesChecks; ++c)
+  for (int c = 0; c < kNeesChecks; ++c) {
     r.nees_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(c), o.confidence);
+    r.last_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(c), o.final_confidence);
+  }
   for (std::size_t a = 0; a < 2; ++a) {
     NeesSeries& ns = r.nees[a];
     ns.anees.assign(ne, {});
@@ -351,6 +371,7 @@ void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& 
       ns.below[c] = tally.frac(tally.below);
       ns.above[c] = tally.frac(tally.above);
       ns.mean[c] = tally.mean();
+      ns.last[c] = ne ? ns.anees[ne - 1][c] : std::numeric_limits<double>::quiet_NaN();
     }
   }
 }
@@ -414,7 +435,10 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
   // reduce in run order: independent of the number of threads
   ConsistencyResult r;
   r.runs = o.runs;
+  r.confidence = o.confidence;
+  r.final_confidence = o.final_confidence;
   r.t = traces.front().t;
+  for (int c = 0; c < kNeesChecks; ++c) r.test[static_cast<std::size_t>(c)] = nees_check_test(c, setup.filter);
   reduce_nees(traces, o, r);
   for (const RunTrace& tr : traces) {
     r.health_failures += tr.health_failures;

@@ -74,12 +74,32 @@ inline constexpr int kNeesChecks = 1 + static_cast<int>(Layout::blocks.size());
 std::string_view nees_check_name(int check);  ///< "state", then DefaultLayout::block_names
 int nees_check_dof(int check);
 
+/// Which test judges a NEES check. The per-epoch fraction inside the bounds is a fair test only if
+/// the check's error decorrelates within the run. A random constant (a state of the check with
+/// zero process-noise density in the filter: with the shipped tuning Δβ and the lever arms,
+/// dbeta_rw = lever_arm_rw = 0) keeps one error draw per run and is informed only when the
+/// rotation excites it (the X flips, ~10 min apart): its ANEES moves in steps that far apart, so
+/// the fraction of epochs inside is a handful of correlated trials whatever the number of runs.
+///  - PerEpoch (every state of the check driven by process noise): the fraction of the epochs
+///    t ≥ skip_s whose ANEES is inside the per-epoch bounds must be ≥ the caller's min fraction.
+///  - RandomConstant (some state of the check has zero process noise; also the whole state, which
+///    contains them): (1) the ANEES at the last epoch, an average of `runs` independent χ²(dof)
+///    variables, inside its two-sided `final_confidence` bounds (an exact test, one trial), and
+///    (2) the time-mean of the ANEES over t ≥ skip_s inside the per-epoch bounds (a band: the mean
+///    of correlated averages varies less than one of them; catches an excursion during the run).
+enum class NeesTest { PerEpoch = 0, RandomConstant = 1 };
+
+/// The test of `check` under filter `cfg` (the rule above, from the filter's continuous_noise).
+NeesTest nees_check_test(int check, const FilterConfig& cfg);
+std::string_view nees_test_name(NeesTest t);  ///< "epochs", "constant"
+
 struct ConsistencyOptions {
   int runs = 50;
   std::uint64_t first_seed = 1;  ///< run j (0-based) has seed first_seed + j
   double epoch_s = 1.0;          ///< evaluation grid
   double skip_s = 60.0;          ///< epochs before this time are not counted in the fractions
   double confidence = 0.95;
+  double final_confidence = 0.99;  ///< bounds of the last-epoch ANEES (RandomConstant checks: one trial)
   int whiteness_lags = 10;  ///< autocorrelation lags 1..L (in ZUPT periods)
   int threads = 0;          ///< 0 = std::thread::hardware_concurrency()
 };
@@ -98,12 +118,16 @@ struct NeesSeries {
   std::vector<std::array<double, kNeesChecks>> anees;  ///< average over the runs, per epoch and check
   /// Over the epochs t ≥ skip_s: fraction inside the bounds, below, above; time-mean of the ANEES.
   std::array<double, kNeesChecks> inside{}, below{}, above{}, mean{};
+  std::array<double, kNeesChecks> last{};  ///< the ANEES at the last epoch
 };
 
 struct ConsistencyResult {
   int runs = 0;
+  double confidence = 0.0, final_confidence = 0.0;  ///< the options'
   std::vector<double> t;  ///< the epoch grid, s
-  std::array<Interval, kNeesChecks> nees_bounds{};
+  std::array<Interval, kNeesChecks> nees_bounds{};  ///< per epoch, `confidence`
+  std::array<Interval, kNeesChecks> last_bounds{};  ///< of the last epoch, `final_confidence`
+  std::array<NeesTest, kNeesChecks> test{};         ///< nees_check_test of every check
   std::array<NeesSeries, 2> nees;  ///< [NeesAt]
   const NeesSeries& at(NeesAt a) const { return nees[static_cast<std::size_t>(a)]; }
 
@@ -125,6 +149,9 @@ struct ConsistencyResult {
   std::uint64_t health_failures = 0;  ///< summed over the runs
   double wall_s = 0.0;
 };
+
+/// Whether NEES check `check` at `at` passes its test (NeesTest; `min_fraction` for PerEpoch).
+bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double min_fraction);
 
 /// Runs the experiment. `progress` (may be empty) gets the fraction of runs done, from the
 /// worker threads one at a time. Throws what a run throws.

@@ -53,6 +53,47 @@ TEST(Consistency, DrawsFollowTheFilterPrior) {
   EXPECT_EQ(a.sim.truth.install.alpha_ax, setup.sim.truth.install.alpha_ax);
 }
 
+// Which test each check gets follows the filter's process noise, not the block's name.
+TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
+  filter::SimulationSetup setup = tuned();
+  using T = filter::NeesTest;
+  auto test = [&](int c) { return filter::nees_check_test(c, setup.filter); };
+  // shipped: dbeta_rw = lever_arm_rw = 0; the whole state contains them
+  for (int c : {0, 6, 7, 8}) EXPECT_EQ(test(c), T::RandomConstant) << filter::nees_check_name(c);
+  for (int c : {1, 2, 3, 4, 5}) EXPECT_EQ(test(c), T::PerEpoch) << filter::nees_check_name(c);
+  setup.filter.noise.dbeta_rw = 1e-9;
+  EXPECT_EQ(test(6), T::PerEpoch);
+  EXPECT_EQ(test(0), T::RandomConstant);  // the lever arms still are constants
+  setup.filter.noise.lever_arm_rw = 1e-9;
+  EXPECT_EQ(test(0), T::PerEpoch);
+  setup.filter.noise.accel_bias_rw = 0.0;
+  EXPECT_EQ(test(5), T::RandomConstant);
+
+  // the verdicts: PerEpoch on the fraction inside; RandomConstant on the last epoch and the time-mean
+  filter::ConsistencyResult r;
+  r.runs = 50;
+  r.test = {};
+  r.test[6] = T::RandomConstant;
+  for (int c : {1, 6}) {
+    r.nees_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.95);
+    r.last_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.99);
+  }
+  filter::NeesSeries& ns = r.nees[0];
+  ns.inside[1] = 0.91;
+  ns.mean[1] = 100.0;  // not looked at for PerEpoch
+  ns.inside[6] = 0.0;  // not looked at for RandomConstant
+  ns.mean[6] = 2.0;
+  ns.last[6] = 2.0;
+  EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
+  EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.95));
+  EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
+  ns.last[6] = r.last_bounds[6].upper * 1.01;
+  EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
+  ns.last[6] = 2.0;
+  ns.mean[6] = r.nees_bounds[6].lower * 0.99;
+  EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
+}
+
 TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   const filter::SimulationSetup setup = tuned(120.0);
   filter::ConsistencyOptions o;
@@ -108,6 +149,11 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
     const std::size_t ci = static_cast<std::size_t>(c);
     EXPECT_TRUE(r.nees_bounds[ci].contains(prior.mean[ci])) << filter::nees_check_name(c) << " " << prior.mean[ci];
   }
+  // ... and every check passes the test `rins consistency` gives it (filter::NeesTest): the
+  // random constants and the whole state on the last epoch's ANEES and the time-mean
+  for (int c = 0; c < filter::kNeesChecks; ++c)
+    EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, c, 0.9))
+        << filter::nees_check_name(c) << " last " << prior.last[static_cast<std::size_t>(c)];
   // after the update the velocity is far better than P⁺ ≈ R says: the noise-free ZUPT
   EXPECT_LT(post.mean[2], 0.1 * prior.mean[2]);
 }
