@@ -35,4 +35,13 @@ rins_consistency_cli(cli_observability_one 0 "zhang2015-x-locked"
 rins_consistency_cli(cli_observability_missing 2 "rins: error: no_such.yaml: configuration file not found"
   observability --config no_such.yaml --out ${RINS_CONS_OUT}/observability_missing)
 
+# `rins consistency` with its defaults (50 runs of 1 h, every check gated; ~45 s on one core) on
+# the paper's scenario. Not on zhang2015-x-locked and sixteen-position: with the defaults their
+# gyro_bias per-epoch fraction is 0.885 and 0.895 (a drift component that the scheme observes
+# weakly keeps its draw for the whole run), and not on zhang2015-full-size-effect, whose truth the
+# 21-state layout does not fit (all three measured in docs/VALIDATION.md).
+rins_consistency_cli(cli_consistency_shipped_zhang2015 0 "consistent: every gated check passes"
+  consistency --config config/zhang2015.yaml --out ${RINS_CONS_OUT}/shipped_zhang2015)
+set_tests_properties(cli_consistency_shipped_zhang2015 PROPERTIES LABELS long)
+
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
