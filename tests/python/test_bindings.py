@@ -112,6 +112,32 @@ class SimulatorFilterTest(unittest.TestCase):
             g.push(log["t"][a:b], log["dtheta"][a:b], log["dvel"][a:b], log["enc"][a:b])
         np.testing.assert_array_equal(f.covariance(), g.covariance())
 
+    def test_host_calls_save_restore_and_model(self):
+        log = self.log
+        f, g = self.make_filter(), self.make_filter()
+        f.push(log["t"][1:301], log["dtheta"][1:301], log["dvel"][1:301], log["enc"][1:301])
+        snapshot = f.save()
+        self.assertIsInstance(snapshot, bytes)
+        g.restore(self.scenario, snapshot)
+        for h in (f, g):
+            h.set_stationary(False)
+            h.push(log["t"][301:401], log["dtheta"][301:401], log["dvel"][301:401], log["enc"][301:401])
+            self.assertEqual(h.update_velocity(np.zeros(3), np.full(3, 0.01)), "accepted")
+            h.set_stationary(True)
+            h.push(log["t"][401:], log["dtheta"][401:], log["dvel"][401:], log["enc"][401:])
+        np.testing.assert_array_equal(f.covariance(), g.covariance())
+        self.assertEqual(f.save(), g.save())
+        st = f.stats()
+        self.assertGreater(st["zupt_not_stationary"], 0)
+        self.assertEqual(st["zupt_accepted"], g.stats()["zupt_accepted"])
+        self.assertEqual(st["velocity_fix_accepted"], 1)
+        m = f.model()
+        self.assertIn(m["fit"], ("fits", "too early"))
+        self.assertEqual(m["zupts"], st["zupt_accepted"] + st["zupt_rejected"])
+        self.assertNotEqual(f.update_velocity(np.zeros(3), np.zeros(3)), "accepted")  # σ must be > 0
+        with self.assertRaises(ValueError):
+            g.restore(self.scenario, snapshot[:-1])
+
     def test_push_errors(self):
         f = self.make_filter()
         log = self.log

@@ -6,6 +6,7 @@
 
 #include "convert.hpp"
 #include "filter/calibration_filter.hpp"
+#include "filter/engine.hpp"
 #include "filter/offline/report.hpp"
 #include "tools/csv.hpp"
 #include "tools/pipeline.hpp"
@@ -85,6 +86,12 @@ class FilterBinding {
     d["zupt_skipped"] = s.zupt_skipped;
     d["position_accepted"] = s.position_accepted;
     d["position_rejected"] = s.position_rejected;
+    d["zupt_not_stationary"] = s.zupt_not_stationary;
+    d["velocity_fix_accepted"] = s.velocity_fix_accepted;
+    d["velocity_fix_rejected"] = s.velocity_fix_rejected;
+    d["position_fix_accepted"] = s.position_fix_accepted;
+    d["position_fix_rejected"] = s.position_fix_rejected;
+    d["zupt_nis_sum"] = s.zupt_nis_sum;
     d["health_failures"] = s.health_failures;
     d["last_zupt_t"] = s.last_zupt_t;
     d["last_zupt_nis"] = s.last_zupt_nis;
@@ -92,6 +99,36 @@ class FilterBinding {
     d["last_zupt_accepted"] = s.last_zupt_accepted;
     d["log_likelihood"] = s.log_likelihood;
     return d;
+  }
+
+  void set_stationary(bool still) { f_->set_stationary(still); }
+  std::string update_velocity(const Eigen::Vector3d& v_n, const Eigen::Vector3d& sigma) {
+    return filter::to_string(f_->update_velocity(v_n, sigma));
+  }
+  std::string update_position(double lat_rad, double lon_rad, double height_m, const Eigen::Vector3d& sigma) {
+    return filter::to_string(f_->update_position(models::Geodetic{lat_rad, lon_rad, height_m}, sigma));
+  }
+  py::dict model() const {
+    const filter::ModelVerdict v = filter::model_verdict(f_->stats(), f_->config().gate_chi2);
+    py::dict d;
+    d["fit"] = filter::to_string(v.fit);
+    d["zupts"] = v.zupts;
+    d["rejected_fraction"] = v.rejected_fraction;
+    d["nis_mean"] = v.nis_mean;
+    d["nis_low"] = v.nis_low;
+    d["nis_high"] = v.nis_high;
+    d["reason"] = v.reason;
+    return d;
+  }
+  py::bytes save() const {
+    const std::vector<std::uint8_t> b = f_->save();
+    return py::bytes(reinterpret_cast<const char*>(b.data()), b.size());
+  }
+  void restore(const config::Scenario& scenario, const py::bytes& snapshot) {
+    const std::string b = snapshot;
+    const auto* p = reinterpret_cast<const std::uint8_t*>(b.data());
+    f_ = std::make_unique<filter::CalibrationFilter>(
+        filter::CalibrationFilter::restore(scenario.filter, std::span<const std::uint8_t>(p, b.size())));
   }
 
   filter::Matrix covariance() const { return f_->covariance(); }
@@ -129,6 +166,23 @@ void bind_filter(py::module_& m) {
            "(21,): sqrt(diag P), SI, order state_names (attitude rad ENU, velocity m/s ENU, position m ENU, "
            "then the calibration states); error_state (21,): not yet fed back (zero in closed loop); "
            "state_names.")
+      .def("set_stationary", &FilterBinding::set_stationary, py::arg("still"),
+           "The host's stationarity flag: True (the default) = the base stands still, ZUPTs at every due epoch; "
+           "False = moving, no ZUPT until it is set again.")
+      .def("update_velocity", &FilterBinding::update_velocity, py::arg("v_n"), py::arg("sigma"),
+           "External velocity of the rotation centre (3,) m/s ENU with sigma (3,) m/s, valid at the last pushed "
+           "sample; gated and fed back. Returns the status ('accepted', 'rejected by the gate', ...).")
+      .def("update_position", &FilterBinding::update_position, py::arg("lat_rad"), py::arg("lon_rad"),
+           py::arg("height_m"), py::arg("sigma"),
+           "External position of the rotation centre (geodetic, rad, m) with sigma (3,) m per ENU axis; returns "
+           "the status as update_velocity.")
+      .def("model", &FilterBinding::model,
+           "The model verdict so far: fit ('fits', 'does not fit', 'too early'), zupts, rejected_fraction, "
+           "nis_mean with its band nis_low..nis_high, reason.")
+      .def("save", &FilterBinding::save, "A binary snapshot (bytes) of the whole filter, to resume it later.")
+      .def("restore", &FilterBinding::restore, py::arg("scenario"), py::arg("snapshot"),
+           "Replace this filter by the one saved in `snapshot` (bytes of save()) with the scenario's filter "
+           "settings; it continues bit-identically. Raises ValueError on a snapshot that does not match.")
       .def("covariance", &FilterBinding::covariance, "P (21,21) of the error state, SI, order state_names.")
       .def("stats", &FilterBinding::stats,
            "Counters of the run: samples, propagations, zupt_accepted / rejected (gate) / skipped (ramp kinks), "
