@@ -124,12 +124,19 @@ void write_calibration_yaml(const std::filesystem::path& path, const models::Imu
 }
 
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& in, const ProgressFn& progress) {
+  OutputFolder folder(in.out_dir, "calibrate");
+  CalibrateSummary out = calibrate(scenario, in, folder, progress);
+  folder.commit();
+  return out;
+}
+
+CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& in, OutputFolder& folder,
+                           const ProgressFn& progress) {
   if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
     throw InputError("the states rate must be a number >= 0 (0: every sample)");
   const WallClock clock;
   const SampleSource& src = in.source;
   SampleStream stream(src);
-  prepare_output_dir(in.out_dir);
 
   CalibrateSummary out;
   out.have_truth = src.has_truth();
@@ -150,10 +157,10 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     truth_log->write(*stream.truth());
   };
   if (in.save_log && src.simulated()) {
-    out.imu_path = in.out_dir / "imu.csv";
-    out.truth_path = in.out_dir / "truth.csv";
-    imu_log.emplace(out.imu_path.string());
-    truth_log.emplace(out.truth_path.string());
+    out.imu_path = folder.final_path("imu.csv");
+    out.truth_path = folder.final_path("truth.csv");
+    imu_log.emplace(folder.temp("imu.csv").string());
+    truth_log.emplace(folder.temp("truth.csv").string());
     save();
   }
 
@@ -161,8 +168,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   filter::CalibrationFilter f(scenario.filter, initial, stream.sample(), scenario.prior,
                               scenario.sim.site.position);
   out.t0 = stream.sample().t;
-  out.states_path = in.out_dir / "states.csv";
-  StatesWriter states(out.states_path.string(), out.have_truth, in.states_rate_hz, scenario.prior);
+  out.states_path = folder.final_path("states.csv");
+  StatesWriter states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior);
   states.offer(f, truth_now(), stream.truth());
   // progress: filter, the two navigation passes, then the offline estimates
   const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
@@ -188,26 +195,39 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   out.table = filter::calibration_table(out.estimate, f.covariance(), scenario.prior,
                                         out.have_truth ? std::optional(*truth_now()) : std::nullopt);
 
-  out.calibration_path = in.out_dir / "calibration.yaml";
-  write_calibration_yaml(out.calibration_path, out.estimate.calibration,
+  out.calibration_path = folder.final_path("calibration.yaml");
+  write_calibration_yaml(folder.temp("calibration.yaml"), out.estimate.calibration,
                          "rins calibrate: the final online calibration at t = " + format_double(out.t1) +
                              " s, as the prior: section of a scenario (paste it there)");
-  out.resolved_path = write_resolved_beside(scenario, in.out_dir);
+  out.resolved_path = write_resolved_beside(scenario, folder);
 
   const double n_mid = 0.5 * (f_end + n_end);
-  out.nav_prior = navigate_source(scenario, src, scenario.prior, in.out_dir / "nav_prior.csv",
-                                  stage(progress, f_end, n_mid));
-  out.nav_final = navigate_source(scenario, src, out.estimate.calibration, in.out_dir / "nav_final.csv",
+  out.nav_prior = navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv", stage(progress, f_end, n_mid));
+  out.nav_final = navigate_source(scenario, src, out.estimate.calibration, folder, "nav_final.csv",
                                   stage(progress, n_mid, n_end));
+  // the offline stages: a failure leaves its column empty, the online result stands
+  const auto offline = [&](const char* name, const auto& work) {
+    try {
+      work();
+    } catch (const std::exception& e) {
+      out.failures.push_back({name, e.what(), std::current_exception()});
+    }
+  };
   const double s_end = in.fit ? 0.9 : 1.0;
-  if (in.smooth) {
-    out.smooth = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
-    out.smoothed_path = in.out_dir / "smoothed_calibration.yaml";
-    write_calibration_yaml(out.smoothed_path, out.smooth->result.calibration_end,
-                           "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
-                               " s), as the prior: section of a scenario");
-  }
-  if (in.fit) out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
+  if (in.smooth)
+    offline("smoother", [&] {
+      SmoothRun run = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
+      write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,
+                             "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
+                                 " s), as the prior: section of a scenario");
+      out.smooth = std::move(run);
+      out.smoothed_path = folder.final_path("smoothed_calibration.yaml");
+    });
+  if (in.smooth && !out.smooth) folder.drop("smoothed_calibration.yaml");  // none, nor an earlier one
+  if (in.fit)
+    offline("paper fit", [&] {
+      out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
+    });
   return out;
 }
 

@@ -3,6 +3,7 @@
 // simulation, sample by sample, and write its state history, the final calibration, and the
 // navigation of the same data with the prior and with the final calibration.
 
+#include <exception>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -26,6 +27,13 @@ struct CalibrateInputs {
   bool fit = true;                ///< also run the paper's fit
 };
 
+/// An offline stage of `rins calibrate` that failed; the online result stands without it.
+struct StageFailure {
+  std::string stage;         ///< "smoother", "paper fit"
+  std::string message;       ///< what() of the failure
+  std::exception_ptr error;  ///< the failure itself (its type gives the exit status)
+};
+
 struct CalibrateSummary {
   std::vector<filter::CalibrationRow> table;  ///< at the end of the run
   bool have_truth = false;
@@ -39,6 +47,7 @@ struct CalibrateSummary {
   NavigateSummary nav_prior, nav_final;
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit
+  std::vector<StageFailure> failures;  ///< offline stages that failed (their column is then empty)
   std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;
 };
 
@@ -49,15 +58,20 @@ std::vector<std::string> states_columns(bool with_truth);
 
 /// The calibration as a `prior:` section of the scenario schema (its units), to paste into a scenario.
 std::string calibration_yaml(const models::ImuParameters& calibration, const std::string& comment);
-/// Writes calibration_yaml to `path`; throws std::runtime_error if it cannot.
+/// Writes calibration_yaml to `path` (a temporary of an OutputFolder); throws std::runtime_error if it cannot.
 void write_calibration_yaml(const std::filesystem::path& path, const models::ImuParameters& calibration,
                             const std::string& comment);
 
 /// Runs the filter over the source, then navigates the source again with the prior and with the
-/// final calibration. Writes `out_dir`/states.csv, calibration.yaml, nav_prior.csv,
-/// nav_final.csv, scenario.resolved.yaml (and imu.csv, truth.csv with save_log). Throws
-/// LogError on bad input. Then, as asked, the iterated smoother and the paper's fit over the
-/// same source (fit.csv and smoothed_calibration.yaml beside the rest).
+/// final calibration. Writes states.csv, calibration.yaml, nav_prior.csv, nav_final.csv,
+/// scenario.resolved.yaml (and imu.csv, truth.csv with save_log) into `out` (committed by the
+/// caller; inputs.out_dir is not used). Throws LogError on bad input. Then, as asked, the
+/// iterated smoother (smoothed_calibration.yaml beside the rest) and the paper's fit over the
+/// same source; the failure of one of these is recorded in `failures`, not thrown (the online
+/// result stands; an earlier smoothed_calibration.yaml is then removed at commit).
+CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& inputs, OutputFolder& out,
+                           const ProgressFn& progress = {});
+/// The same into inputs.out_dir, committed at the end (also when an offline stage failed).
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& inputs,
                            const ProgressFn& progress = {});
 

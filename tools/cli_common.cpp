@@ -99,7 +99,7 @@ std::pair<config::Scenario, SampleSource> LogOptions::resolve(const ScenarioOpti
 
 Command add_scenario_command(CLI::App& app, const std::string& name, const std::string& description,
                              const std::string& default_out,
-                             std::function<void(const config::Scenario&, const std::filesystem::path&)> work) {
+                             std::function<void(const config::Scenario&, OutputFolder&)> work) {
   struct Options {
     ScenarioOptions scenario;
     std::string out;
@@ -109,7 +109,12 @@ Command add_scenario_command(CLI::App& app, const std::string& name, const std::
   CLI::App* sub = add_command(app, name, description);
   opt->scenario.add_to(*sub, /*overrides=*/true);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
-  return {sub, [opt, work = std::move(work)] { work(opt->scenario.load(), opt->out); }};
+  return {sub, [opt, name, work = std::move(work)] {
+            const config::Scenario scenario = opt->scenario.load();
+            OutputFolder out(opt->out, name);
+            work(scenario, out);
+            out.commit();
+          }};
 }
 
 std::filesystem::path resolve_config(const std::string& given, const std::filesystem::path& beside) {
@@ -167,6 +172,20 @@ void Progress::update(double fraction) {
   shown_ = true;
 }
 
+ExitCode exit_code_of(const std::exception_ptr& failure) {
+  try {
+    std::rethrow_exception(failure);
+  } catch (const InputError&) {  // bad options and files
+    return kBadInput;
+  } catch (const config::ConfigError&) {
+    return kBadInput;
+  } catch (const std::invalid_argument&) {  // a value the engine refuses (filter, simulator, scheme)
+    return kBadInput;
+  } catch (...) {  // numerical and runtime failures: std::runtime_error and the rest
+    return kInternal;
+  }
+}
+
 int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char** argv) {
   try {
     app.parse(argc, argv);
@@ -184,14 +203,8 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
       }
     std::cout << app.help();
     return report("no command given", kBadInput);
-  } catch (const InputError& e) {  // bad options and files
-    return report(e.what(), kBadInput);
-  } catch (const config::ConfigError& e) {
-    return report(e.what(), kBadInput);
-  } catch (const std::invalid_argument& e) {  // a value the engine refuses (filter, simulator, scheme)
-    return report(e.what(), kBadInput);
-  } catch (const std::exception& e) {  // numerical and runtime failures: std::runtime_error and the rest
-    return report(e.what(), kInternal);
+  } catch (const std::exception& e) {  // bad input 2, the rest 1 (exit_code_of)
+    return report(e.what(), exit_code_of(std::current_exception()));
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -65,10 +66,11 @@ struct LogOptions {
 };
 
 /// A command over one scenario, with --config, --seed, --duration-s and --out DIR (default
-/// `default_out`): `work` gets the loaded scenario and the output directory.
+/// `default_out`): `work` gets the loaded scenario and the output folder (opened before the
+/// work, committed after it if `work` did not).
 Command add_scenario_command(CLI::App& app, const std::string& name, const std::string& description,
                              const std::string& default_out,
-                             std::function<void(const config::Scenario&, const std::filesystem::path&)> work);
+                             std::function<void(const config::Scenario&, OutputFolder&)> work);
 
 /// The configuration file to use: `given` if not empty (it must exist); else the resolved
 /// scenario in `beside` if there is one; else config/zhang2015.yaml relative to the current
@@ -104,6 +106,10 @@ class Progress {
 
 /// A note on stderr: `rins: <message>`.
 void note(const std::string& message);
+
+/// The exit status of a failure, as run_main maps it: 2 for bad input (InputError, ConfigError,
+/// std::invalid_argument), 1 for any other std::exception.
+ExitCode exit_code_of(const std::exception_ptr& failure);
 
 /// Parses the command line and runs the chosen command, mapping exceptions to exit codes.
 int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char** argv);

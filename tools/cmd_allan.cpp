@@ -181,7 +181,7 @@ Command add_allan(CLI::App& app) {
               scenario->sim.scheme.segments.clear();  // a static run: the gimbals stay at their start angles
               source.simulation = scenario->sim;
             }
-            const std::filesystem::path out = prepare_output_dir(opt->out);
+            OutputFolder out(opt->out, "allan");
             const StaticRun run = read_static(source);
             std::array<filter::AllanCurve, 6> curves;
             for (int i = 0; i < 6; ++i)
@@ -192,9 +192,11 @@ Command add_allan(CLI::App& app) {
                       << curves[0].size() << " τ from " << curves[0].front().tau_s << " to " << curves[0].back().tau_s
                       << " s\n";
             print_tables(std::cout, curves, scenario);
-            write_csv(out / "allan.csv", curves);
-            std::cout << "  curves     " << (out / "allan.csv").string() << '\n';
-            if (scenario) std::cout << "  scenario   " << write_resolved_beside(*scenario, out).string() << '\n';
+            write_csv(out.temp("allan.csv"), curves);
+            const std::filesystem::path resolved = scenario ? write_resolved_beside(*scenario, out) : "";
+            out.commit();
+            std::cout << "  curves     " << out.final_path("allan.csv").string() << '\n';
+            if (scenario) std::cout << "  scenario   " << resolved.string() << '\n';
           }};
 }
 

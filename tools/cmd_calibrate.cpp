@@ -111,7 +111,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
          : s.truth_from_scenario ? "parameters from the scenario, biases and states from the truth file"
                                  : "the simulation")
      << '\n';
-  if (s.smooth || s.fit) {
+  if (s.smooth || s.fit || !s.failures.empty()) {
     os << "online: the filter at the end; smoothed: the iterated "
        << (s.smooth && s.smooth->result.solver_stats.empty() ? "RTS" : "CHOLMOD batch")
        << " smoother over the whole run (biases at the end); paper fit: Eq 21-23 (rins fit; its bias: the run mean)\n";
@@ -149,6 +149,7 @@ Command add_calibrate(CLI::App& app) {
     std::string out = "out/calibrate";
   };
   auto opt = std::make_shared<Options>();
+  auto status = std::make_shared<ExitCode>(kOk);
   CLI::App* sub = add_command(
       app, "calibrate",
       "Online calibration filter over the scenario simulated on the fly (default: the paper's experiment) or over "
@@ -165,23 +166,31 @@ Command add_calibrate(CLI::App& app) {
       ->excludes(opt->log.log);
   sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
   sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
-  return {sub, [opt] {
+  return {sub, [opt, status] {
             CalibrateInputs in = opt->in;
             if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
               throw InputError("--states-rate-hz must be a number >= 0 (0: every sample)");
             in.out_dir = opt->out;
             config::Scenario scenario;
             std::tie(scenario, in.source) = opt->log.resolve(opt->scenario);
+            OutputFolder out(in.out_dir, "calibrate");
             CalibrateSummary s;
             {
               Progress progress("calibrate");
-              s = calibrate(scenario, in, progress.callback());
+              s = calibrate(scenario, in, out, progress.callback());
             }
+            out.commit();  // the online files, also when an offline stage failed
             print_summary(std::cout, s);
             if (s.stats.health_failures > 0)
               note("warning: " + std::to_string(s.stats.health_failures) +
                    " covariance health failures; the last: " + s.health_message);
-          }};
+            std::cout.flush();
+            for (const StageFailure& f : s.failures) {
+              note(f.stage + " failed: " + f.message + "; the online result above stands");
+              if (*status == kOk) *status = exit_code_of(f.error);
+            }
+          },
+          [status] { return *status; }};
 }
 
 }  // namespace rins::tools::cli

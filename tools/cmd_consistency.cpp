@@ -49,12 +49,12 @@ std::vector<std::string> parse_gate(const std::string& text) {
   return out;
 }
 
-void write_csv(const filter::ConsistencyResult& r, const std::filesystem::path& dir) {
+void write_csv(const filter::ConsistencyResult& r, OutputFolder& dir) {
   std::vector<std::string> cols{"t"};
   for (int c = 0; c < filter::kNeesChecks; ++c)
     for (const char* suffix : {"", "_post", "_lower", "_upper"})
       cols.push_back(std::string(filter::nees_check_name(c)) + suffix);
-  CsvWriter nees((dir / "nees.csv").string(), cols);
+  CsvWriter nees(dir.temp("nees.csv").string(), cols);
   std::vector<double> row(cols.size());
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     row[0] = r.t[k];
@@ -67,7 +67,7 @@ void write_csv(const filter::ConsistencyResult& r, const std::filesystem::path& 
     nees.write_row(row);
   }
   nees.close();
-  CsvWriter nis((dir / "nis.csv").string(), {"t", "nis", "nis_lower", "nis_upper"});
+  CsvWriter nis(dir.temp("nis.csv").string(), {"t", "nis", "nis_lower", "nis_upper"});
   for (std::size_t k = 0; k < r.nis_t.size(); ++k) {
     const double v[] = {r.nis_t[k], r.anis[k], r.nis_bounds.lower, r.nis_bounds.upper};
     nis.write_row(v);
@@ -160,8 +160,8 @@ void print_table(std::ostream& os, const filter::ConsistencyResult& r, const fil
 
 /// DIR/summary.csv: the table's numbers.
 void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, const filter::NeesSeries& other,
-                   const std::filesystem::path& dir) {
-  std::ofstream s(dir / "summary.csv");
+                   OutputFolder& dir) {
+  std::ofstream s(dir.temp("summary.csv"));
   s << "check,dof,mean,lower,upper,inside,below,above,mean_other\n";
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
@@ -173,7 +173,7 @@ void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries&
     << r.nis_below << ',' << r.nis_above << ",\n"
     << "whiteness,," << r.mean_rho1 << ',' << -r.whiteness_bound << ',' << r.whiteness_bound << ','
     << r.whiteness_inside << ",,,\n";
-  if (!s) throw std::runtime_error((dir / "summary.csv").string() + ": cannot write");
+  if (!s) throw std::runtime_error(dir.temp("summary.csv").string() + ": cannot write");
 }
 
 /// The Monte Carlo runs of the scenario with the filter as the options change it.
@@ -196,10 +196,11 @@ ExitCode run(const Options& opt) {
   setup.filter = filter::scale_noise(setup.filter, opt.noise_scale);
   filter::ConsistencyOptions mc = opt.mc;
   mc.first_seed = scenario.sim.seed;
-  const auto dir = prepare_output_dir(opt.out);
-  config::write_resolved(scenario, (dir / kResolvedScenarioFile).string());
+  OutputFolder folder(opt.out, "consistency");
+  const std::filesystem::path& dir = folder.dir();
+  write_resolved_beside(scenario, folder);
   const filter::ConsistencyResult r = run_monte_carlo(setup, mc);
-  write_csv(r, dir);
+  write_csv(r, folder);
 
   const bool prior = opt.nees_at == "prior";
   const filter::NeesSeries& ns = r.at(prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior);
@@ -215,7 +216,8 @@ ExitCode run(const Options& opt) {
     os << "NIS: " << r.nis_excluded << " grid epochs left out (ZUPT rejected by the gate in some run)\n";
   os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
      << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
-  write_summary(r, ns, other, dir);
+  write_summary(r, ns, other, folder);
+  folder.commit();
   if (gate.failed.empty()) {
     os << "consistent: every gated check inside its bounds for >= " << opt.min_fraction << " of the epochs\n";
     return kOk;

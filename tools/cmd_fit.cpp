@@ -19,11 +19,10 @@ namespace rins::tools::cli {
 namespace {
 
 
-void write_outputs(FitRun& run, const config::Scenario& scenario, const std::filesystem::path& dir) {
-  prepare_output_dir(dir);
-  run.periods_path = dir / "fit_periods.csv";
+void write_outputs(FitRun& run, const config::Scenario& scenario, OutputFolder& dir) {
+  run.periods_path = dir.final_path("fit_periods.csv");
   CsvWriter periods(
-      run.periods_path.string(),
+      dir.temp("fit_periods.csv").string(),
       {"period",  "z_down",  "t_start",  "t_end",       "samples",         "fitted",         "omega_r_deg_s",
        "bx_E_ug", "by_E_ug", "C_E_m_s2", "D_E_m_s",     "bx_N_ug",         "by_N_ug",        "C_N_m_s2",
        "D_N_m_s", "bx_ug",   "by_ug",    "sigma_bx_ug", "sigma_by_ug",     "slope_up_ug",    "has_step",
@@ -60,8 +59,8 @@ void write_outputs(FitRun& run, const config::Scenario& scenario, const std::fil
     periods.write_row(row);
   }
   periods.close();
-  run.final_path = dir / "fit.csv";
-  std::ofstream file(run.final_path);
+  run.final_path = dir.final_path("fit.csv");
+  std::ofstream file(dir.temp("fit.csv"));
   file << "name,unit,estimate,sigma" << (run.have_truth ? ",truth" : "") << '\n';
   for (const filter::CalibrationRow& r : run.table) {
     file << r.name << ',' << r.unit << ',' << format_double(r.estimate) << ',' << format_double(r.sigma);
@@ -164,6 +163,7 @@ Command add_fit(CLI::App& app) {
       "the prior accelerometer bias is the Z-up equivalent bias (paper 3.1): dbeta from the Z-down periods alone");
   return {sub, [opt] {
             const auto [scenario, source] = opt->log.resolve(opt->scenario);
+            OutputFolder out(opt->out, "fit");
             filter::FitOptions o = filter::fit_options_for(scenario.sim.site);
             o.trend_order = opt->trend_order;
             o.bias_calibrated_z_up = opt->z_up;
@@ -172,7 +172,8 @@ Command add_fit(CLI::App& app) {
               Progress progress("fit");
               run = fit_source(scenario, source, o, progress.callback());
             }
-            write_outputs(run, scenario, opt->out);
+            write_outputs(run, scenario, out);
+            out.commit();
             print(std::cout, run, o);
           }};
 }

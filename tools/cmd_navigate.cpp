@@ -59,8 +59,14 @@ Command add_navigate(CLI::App& app) {
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
             NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader};
-            Progress progress("navigate");
-            print_summary(std::cout, navigate_log(scenario, in, progress.callback()));
+            OutputFolder out(opt->out, "navigate");
+            NavigateSummary s;
+            {
+              Progress progress("navigate");
+              s = navigate_log(scenario, in, out, progress.callback());
+            }
+            out.commit();
+            print_summary(std::cout, s);
           }};
 }
 

@@ -62,6 +62,7 @@ Command add_observability(CLI::App& app) {
             for (const auto& c : opt->configs) paths.push_back(resolve_config(c));
             if (paths.empty())
               for (const char* c : kDefaultSchemes) paths.push_back(find_shipped(c));
+            OutputFolder folder(opt->out, "observability");
             std::vector<std::string> names;
             std::vector<filter::ObservabilityResult> results;
             for (const auto& p : paths) {
@@ -71,9 +72,8 @@ Command add_observability(CLI::App& app) {
               names.push_back(s.name);
               results.push_back(filter::analyze_observability({s.sim, s.prior, s.filter}));
             }
-            const auto dir = prepare_output_dir(opt->out);
-            const auto csv_path = dir / "observability.csv";
-            std::ofstream csv(csv_path);
+            const auto csv_path = folder.final_path("observability.csv");
+            std::ofstream csv(folder.temp("observability.csv"));
             csv << "scheme,state,unit,sigma0,sigma_T,ratio,eta,class\n";
             std::ostream& os = std::cout;
             os << "observability by covariance analysis over " << fmt(results.front().duration_s, "%.0f")
@@ -108,7 +108,8 @@ Command add_observability(CLI::App& app) {
               csv << names[j] << ",corr_dbeta_ax_accel_x,,,," << results[j].corr_dbeta_ax_accel_x << ",,\n"
                   << names[j] << ",corr_dbeta_ay_accel_y,,,," << results[j].corr_dbeta_ay_accel_y << ",,\n";
             csv.close();
-            if (!csv) throw std::runtime_error(csv_path.string() + ": cannot write");
+            if (!csv) throw std::runtime_error(folder.temp("observability.csv").string() + ": cannot write");
+            folder.commit();
             os << "  " << csv_path.string() << '\n';
             for (std::size_t j = 0; j < results.size(); ++j)
               if (results[j].health_failures > 0)

@@ -11,19 +11,24 @@ Command add_run(CLI::App& app) {
       app, "run",
       "Simulate the scenario (default: the paper's experiment) and navigate its log against the truth: "
       "DIR/imu.csv, truth.csv, nav.csv, scenario.resolved.yaml",
-      "out/run", [](const config::Scenario& scenario, const std::filesystem::path& out) {
+      "out/run", [](const config::Scenario& scenario, OutputFolder& out) {
         SimulateSummary sim;
         {
           Progress progress("simulate");
           sim = simulate_to_files(scenario, out, progress.callback());
         }
         print_summary(std::cout, sim);
-        NavigateInputs in;
-        in.log_path = sim.imu_path.string();
-        in.truth_path = sim.truth_path.string();
-        in.out_dir = out;
-        Progress progress("navigate");
-        print_summary(std::cout, navigate_log(scenario, in, progress.callback()));
+        NavigateInputs in;  // the log and truth just written, not yet committed
+        in.log_path = out.temp("imu.csv").string();
+        in.truth_path = out.temp("truth.csv").string();
+        in.out_dir = out.dir();
+        NavigateSummary nav;
+        {
+          Progress progress("navigate");
+          nav = navigate_log(scenario, in, out, progress.callback());
+        }
+        out.commit();
+        print_summary(std::cout, nav);
       });
 }
 

@@ -18,9 +18,14 @@ void print_summary(std::ostream& os, const SimulateSummary& s) {
 Command add_simulate(CLI::App& app) {
   return add_scenario_command(
       app, "simulate", "Simulate a scenario: write DIR/imu.csv (IMU log), DIR/truth.csv and DIR/scenario.resolved.yaml",
-      "out/simulate", [](const config::Scenario& scenario, const std::filesystem::path& out) {
-        Progress progress("simulate");
-        print_summary(std::cout, simulate_to_files(scenario, out, progress.callback()));
+      "out/simulate", [](const config::Scenario& scenario, OutputFolder& out) {
+        SimulateSummary s;
+        {
+          Progress progress("simulate");
+          s = simulate_to_files(scenario, out, progress.callback());
+        }
+        out.commit();
+        print_summary(std::cout, s);
       });
 }
 

@@ -49,12 +49,11 @@ void print(std::ostream& os, const SmoothRun& run, const SmoothOptions& o, const
      << "  scenario     " << (dir / kResolvedScenarioFile).string() << '\n';
 }
 
-void write_outputs(const SmoothRun& run, const config::Scenario& scenario, const std::filesystem::path& dir) {
-  prepare_output_dir(dir);
-  write_calibration_yaml(dir / "calibration.yaml", run.result.calibration_end,
+void write_outputs(const SmoothRun& run, const config::Scenario& scenario, OutputFolder& dir) {
+  write_calibration_yaml(dir.temp("calibration.yaml"), run.result.calibration_end,
                          "rins smooth: the smoothed calibration (biases at t = " + format_double(run.t1) +
                              " s), as the prior: section of a scenario (paste it there)");
-  CsvWriter csv((dir / "smoother.csv").string(),
+  CsvWriter csv(dir.temp("smoother.csv").string(),
                 {"iteration", "correction", "unknowns", "nnz_J", "nnz_L", "assemble_s", "analyse_s", "factorize_s",
                  "solve_s"});
   const filter::IteratedSmoothing& r = run.result;
@@ -107,12 +106,14 @@ Command add_smooth(CLI::App& app) {
       ->capture_default_str();
   return {sub, [opt] {
             const auto [scenario, source] = opt->log.resolve(opt->scenario);
+            OutputFolder out(opt->out, "smooth");
             SmoothRun run;
             {
               Progress progress("smooth");
               run = smooth_source(scenario, source, opt->smooth, progress.callback());
             }
-            write_outputs(run, scenario, opt->out);
+            write_outputs(run, scenario, out);
+            out.commit();
             print(std::cout, run, opt->smooth, opt->out);
           }};
 }

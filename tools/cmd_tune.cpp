@@ -191,8 +191,8 @@ Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
 }
 
 /// The search, with its trace in DIR/tune_trace.csv, one row per filter run, in the units of the keys.
-filter::TuneResult search(const Problem& pb, const filter::TuneOptions& o, const std::filesystem::path& out) {
-  std::ofstream trace(out / "tune_trace.csv");
+filter::TuneResult search(const Problem& pb, const filter::TuneOptions& o, OutputFolder& out) {
+  std::ofstream trace(out.temp("tune_trace.csv"));
   trace << "evaluation,stage";
   for (const TuneParam p : o.params) trace << ',' << unit(p).key;
   trace << ",log_likelihood,objective\n";
@@ -205,19 +205,18 @@ filter::TuneResult search(const Problem& pb, const filter::TuneOptions& o, const
     progress.update(std::min(1.0, e.index / static_cast<double>(expected)));
   });
   trace.close();
-  if (!trace) throw std::runtime_error((out / "tune_trace.csv").string() + ": cannot write the trace");
+  if (!trace) throw std::runtime_error(out.temp("tune_trace.csv").string() + ": cannot write the trace");
   return r;
 }
 
 /// DIR/tuned.yaml: the scenario with the tuned filter.
 std::filesystem::path write_tuned(const config::Scenario& scenario, const filter::TuneResult& r,
-                                  const std::filesystem::path& out) {
+                                  OutputFolder& out) {
   config::Scenario tuned = scenario;
   tuned.filter = r.config;
   tuned.description = "tuned by rins tune (" + std::to_string(r.evaluations) + " evaluations); " + scenario.description;
-  const auto tuned_path = out / "tuned.yaml";
-  config::write_resolved(tuned, tuned_path.string());
-  return tuned_path;
+  config::write_resolved(tuned, out.temp("tuned.yaml").string());
+  return out.final_path("tuned.yaml");
 }
 
 /// The table of start and tuned values (and, simulated, the truth).
@@ -268,13 +267,15 @@ void print(std::ostream& os, const Options& opt, const Problem& pb, const filter
 void run(const Options& opt) {
   const filter::TuneOptions o = tune_options(opt);
   Problem pb = load_problem(opt, o);
-  const std::filesystem::path out = prepare_output_dir(opt.out);
+  OutputFolder folder(opt.out, "tune");
+  const std::filesystem::path& out = folder.dir();
   const WallClock clock;
   read_run(pb);
   note("tuning " + std::to_string(o.params.size()) + " parameters over " + std::to_string(pb.run.samples.size()) +
        " samples (" + fmt(pb.run.samples.back().t - pb.run.first.t, "%.1f") + " s), ZUPT gate off");
-  const filter::TuneResult r = search(pb, o, out);
-  const std::filesystem::path tuned_path = write_tuned(pb.scenario, r, out);
+  const filter::TuneResult r = search(pb, o, folder);
+  const std::filesystem::path tuned_path = write_tuned(pb.scenario, r, folder);
+  folder.commit();
   const double wall = clock.seconds();
   print(std::cout, opt, pb, o, r, wall, out, tuned_path);
 }

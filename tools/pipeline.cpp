@@ -18,31 +18,27 @@ double WallClock::seconds() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-std::filesystem::path write_resolved_beside(const config::Scenario& scenario, const std::filesystem::path& dir) {
-  const auto path = dir / kResolvedScenarioFile;
-  config::write_resolved(scenario, path.string());
-  return path;
-}
-
-std::filesystem::path prepare_output_dir(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir))
-    throw InputError("cannot create output directory " + dir.string() + ": " +
-                     (ec ? ec.message() : std::string("a file of that name exists")));
-  return dir;
+std::filesystem::path write_resolved_beside(const config::Scenario& scenario, OutputFolder& out) {
+  config::write_resolved(scenario, out.temp(kResolvedScenarioFile).string());
+  return out.final_path(kResolvedScenarioFile);
 }
 
 SimulateSummary simulate_to_files(const config::Scenario& scenario, const std::filesystem::path& dir,
                                   const ProgressFn& progress) {
+  OutputFolder folder(dir, "simulate");
+  SimulateSummary s = simulate_to_files(scenario, folder, progress);
+  folder.commit();
+  return s;
+}
+
+SimulateSummary simulate_to_files(const config::Scenario& scenario, OutputFolder& folder, const ProgressFn& progress) {
   const WallClock clock;
-  prepare_output_dir(dir);
   models::Simulator sim(scenario.sim);
   SimulateSummary out;
-  out.imu_path = dir / "imu.csv";
-  out.truth_path = dir / "truth.csv";
-  ImuLogWriter imu(out.imu_path.string());
-  TruthWriter truth(out.truth_path.string());
+  out.imu_path = folder.final_path("imu.csv");
+  out.truth_path = folder.final_path("truth.csv");
+  ImuLogWriter imu(folder.temp("imu.csv").string());
+  TruthWriter truth(folder.temp("truth.csv").string());
   imu.write(sim.initial_sample());
   truth.write(sim.initial_truth());
   models::ImuSample sample;
@@ -58,7 +54,7 @@ SimulateSummary simulate_to_files(const config::Scenario& scenario, const std::f
   }
   imu.close();
   truth.close();
-  out.resolved_path = write_resolved_beside(scenario, dir);
+  out.resolved_path = write_resolved_beside(scenario, folder);
   out.duration_s = t_end - sim.initial_sample().t;
   out.rate_hz = scenario.sim.rate_hz;
   out.wall_s = clock.seconds();
@@ -133,15 +129,14 @@ void SampleStream::fail(const std::string& reason) const {
 // ---- navigation ------------------------------------------------------------------------------
 
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
-                                const models::ImuParameters& calibration, const std::filesystem::path& nav_path,
-                                const ProgressFn& progress) {
+                                const models::ImuParameters& calibration, OutputFolder& folder,
+                                const std::string& name, const ProgressFn& progress) {
   const WallClock clock;
   SampleStream stream(source);  // bad input at the start is reported before anything is written
-  if (nav_path.has_parent_path()) prepare_output_dir(nav_path.parent_path());
   NavigateSummary out;
   out.have_truth = source.has_truth();
-  out.nav_path = nav_path;
-  NavWriter writer(nav_path.string(), out.have_truth);
+  out.nav_path = folder.final_path(name);
+  NavWriter writer(folder.temp(name).string(), out.have_truth);
 
   out.initial_state = initial_nav_state(scenario, stream.sample());
   out.t0 = stream.sample().t;
@@ -171,13 +166,21 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
   return out;
 }
 
-NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, const ProgressFn& progress) {
+NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, OutputFolder& folder,
+                             const ProgressFn& progress) {
   SampleSource source;
   source.log_path = in.log_path;
   source.truth_path = in.truth_path;
   source.reader = in.reader;
-  NavigateSummary out = navigate_source(scenario, source, scenario.prior, in.out_dir / "nav.csv", progress);
-  out.resolved_path = write_resolved_beside(scenario, in.out_dir);
+  NavigateSummary out = navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
+  out.resolved_path = write_resolved_beside(scenario, folder);
+  return out;
+}
+
+NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, const ProgressFn& progress) {
+  OutputFolder folder(in.out_dir, "navigate");
+  NavigateSummary out = navigate_log(scenario, in, folder, progress);
+  folder.commit();
   return out;
 }
 

@@ -15,6 +15,7 @@
 #include "models/simulator.hpp"
 #include "nav/strapdown.hpp"
 #include "tools/csv.hpp"
+#include "tools/output_folder.hpp"
 
 namespace rins::tools {
 
@@ -24,9 +25,6 @@ using ProgressFn = std::function<void(double fraction)>;
 /// Name of the resolved scenario written beside every output.
 inline constexpr const char* kResolvedScenarioFile = "scenario.resolved.yaml";
 
-/// Creates `dir` (and parents) if needed. Throws InputError if it cannot be a directory.
-std::filesystem::path prepare_output_dir(const std::filesystem::path& dir);
-
 struct SimulateSummary {
   std::size_t samples = 0;  ///< intervals simulated (the log has one row more: t0)
   double duration_s = 0.0;
@@ -35,8 +33,10 @@ struct SimulateSummary {
   std::filesystem::path imu_path, truth_path, resolved_path;
 };
 
-/// Runs models::Simulator over the scenario and writes `dir`/imu.csv, truth.csv and the
-/// resolved scenario.
+/// Runs models::Simulator over the scenario and writes imu.csv, truth.csv and the resolved
+/// scenario into `out` (committed by the caller).
+SimulateSummary simulate_to_files(const config::Scenario& scenario, OutputFolder& out, const ProgressFn& progress = {});
+/// The same into `dir`, committed at the end.
 SimulateSummary simulate_to_files(const config::Scenario& scenario, const std::filesystem::path& dir,
                                   const ProgressFn& progress = {});
 
@@ -123,17 +123,20 @@ struct NavigateSummary {
 };
 
 /// Free-inertial navigation of a log with the scenario's prior calibration and nav settings;
-/// writes `out_dir`/nav.csv (with the error columns when a truth is given; its rows must have
-/// the log's times exactly) and the resolved scenario. Throws LogError on bad input.
+/// writes nav.csv (with the error columns when a truth is given; its rows must have the log's
+/// times exactly) and the resolved scenario into `out` (committed by the caller; inputs.out_dir
+/// is not used). Throws LogError on bad input.
+NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& inputs, OutputFolder& out,
+                             const ProgressFn& progress = {});
+/// The same into inputs.out_dir, committed at the end.
 NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& inputs,
                              const ProgressFn& progress = {});
 
 /// Free-inertial navigation of `source` with `calibration` as the compensation, from
-/// initial_nav_state and with the scenario's vertical-channel settings; writes `nav_path`
-/// (with the error columns when the source has a truth), creating its directory. Throws
-/// LogError on bad input.
+/// initial_nav_state and with the scenario's vertical-channel settings; writes the file `name`
+/// of `out` (with the error columns when the source has a truth). Throws LogError on bad input.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
-                                const models::ImuParameters& calibration, const std::filesystem::path& nav_path,
+                                const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
                                 const ProgressFn& progress = {});
 
 /// Measures wall time from construction.
@@ -148,7 +151,7 @@ class WallClock {
 /// Progress is reported every this many samples.
 inline constexpr std::size_t kProgressEvery = 4096;
 
-/// Writes the resolved scenario into `dir`; returns its path.
-std::filesystem::path write_resolved_beside(const config::Scenario& scenario, const std::filesystem::path& dir);
+/// Writes the resolved scenario into `out`; returns its final path.
+std::filesystem::path write_resolved_beside(const config::Scenario& scenario, OutputFolder& out);
 
 }  // namespace rins::tools

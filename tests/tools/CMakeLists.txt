@@ -118,6 +118,28 @@ string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" R
 file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
 rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: Δβ and the lever arms must be random constants"
   smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
+# rins calibrate degrades: the smoother fails on that scenario, the online result is printed and committed, exit 1
+add_test(NAME cli_calibrate_smoother_failed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_degraded.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/cal_tiny_sigma
+          ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# output folders (tools/output_folder.hpp): a failed run leaves an earlier result byte-identical and no
+# temporary; a second run into a folder in use fails at once (exit 2) naming the first; a folder
+# where nothing can be created fails at once (exit 2), before the work
+add_test(NAME cli_failed_run_leaves_earlier_result
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_failed_run.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/failed_run ${RINS_CLI_DATA}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_out_in_use
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_concurrent.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/in_use
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_out_read_only
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_readonly.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/read_only
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_calibrate_smoother_failed cli_failed_run_leaves_earlier_result cli_out_in_use
+  cli_out_read_only PROPERTIES TIMEOUT 600)
+set_tests_properties(cli_out_read_only PROPERTIES SKIP_RETURN_CODE 77)
+
 # the table of exit codes in the help, from tools/exit_codes.hpp
 rins_cli_test(cli_help_exit_codes 0 "^  4  reserved" --help)
 
