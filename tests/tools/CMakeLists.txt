@@ -65,6 +65,7 @@ rins_cli_test(cli_out_is_a_file 2 "rins: error: cannot create output directory .
 # rins calibrate: the table and the statistics, the files, bad input
 rins_add_test(test_report test_report.cpp)
 rins_add_test(test_calibrate test_calibrate.cpp)
+rins_add_test(test_output_folder test_output_folder.cpp)
 add_test(NAME cli_calibrate
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/calibrate
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
