@@ -76,6 +76,14 @@ void LogOptions::add_to(CLI::App& app, bool required, const std::string& truth_h
                  "reject a time interval longer than this many times the first interval (0: no check)")
       ->capture_default_str()
       ->needs(log);
+  app.add_option("--max-rate-deg-s", source.reader.max_rate_deg_s,
+                 "reject a sample whose gyro or encoder rate exceeds this, deg/s (0: no check)")
+      ->capture_default_str()
+      ->needs(log);
+  app.add_option("--max-specific-force-g", source.reader.max_specific_force_g,
+                 "reject a sample whose specific force exceeds this, g (0: no check)")
+      ->capture_default_str()
+      ->needs(log);
 }
 
 config::Scenario LogOptions::load(const ScenarioOptions& scenario) const {

@@ -58,6 +58,10 @@ CsvReader::CsvReader(std::string path, std::span<const std::string_view> require
     : path_(std::move(path)), options_(options), buffer_(kBufferBytes) {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
+  if (!(std::isfinite(options_.max_rate_deg_s) && options_.max_rate_deg_s >= 0.0))
+    throw std::invalid_argument("--max-rate-deg-s must be a number >= 0 (0: no check)");
+  if (!(std::isfinite(options_.max_specific_force_g) && options_.max_specific_force_g >= 0.0))
+    throw std::invalid_argument("--max-specific-force-g must be a number >= 0 (0: no check)");
   in_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
   in_.open(path_, std::ios::binary);
   if (!in_) throw LogError(path_ + ": cannot open: " + std::strerror(errno));

@@ -34,6 +34,12 @@ struct CsvReaderOptions {
   /// A time interval longer than this many times the nominal interval (the first interval of
   /// the file) is a time jump (lost samples) and rejected. 0 switches the check off.
   double max_interval_ratio = 1.5;
+  /// IMU logs: a sample whose mean angular rate (|dtheta|/dt of a gyro, or an encoder's step/dt)
+  /// exceeds this is physically implausible and rejected, deg/s. 0 switches the check off.
+  double max_rate_deg_s = 1000.0;
+  /// IMU logs: likewise for the mean specific force |dvel|/dt of an accelerometer, in g (9.80665
+  /// m/s²). 0 switches the check off.
+  double max_specific_force_g = 50.0;
 };
 
 /// Streaming reader of a numeric CSV file. Checks, for every file:

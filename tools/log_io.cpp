@@ -78,7 +78,7 @@ std::span<const std::string_view> nav_columns(bool with_errors) {
 // ---- IMU log --------------------------------------------------------------------------------
 
 ImuLogReader::ImuLogReader(const std::string& path, CsvReaderOptions options)
-    : csv_(path, kImuColumns, /*allow_extra=*/true, options) {}
+    : csv_(path, kImuColumns, /*allow_extra=*/true, options), options_(options) {}
 
 bool ImuLogReader::next(models::ImuSample& s) {
   if (!csv_.next(row_)) return false;
@@ -87,7 +87,38 @@ bool ImuLogReader::next(models::ImuSample& s) {
   s.dvel = get3(&row_[4]);
   s.enc_x = row_[7];
   s.enc_z = row_[8];
+  if (rows_++ > 0) check_plausible(s);  // the first row is t0: its increments are not used
+  t_prev_ = s.t;
+  enc_x_prev_ = s.enc_x;
+  enc_z_prev_ = s.enc_z;
   return true;
+}
+
+void ImuLogReader::check_plausible(const models::ImuSample& s) const {
+  const double dt = s.t - t_prev_;  // > 0: the CSV reader checked that time increases
+  const auto fail = [&](std::size_t column, const char* what, double value, const char* unit, double limit,
+                        const char* option) {
+    csv_.fail("column '" + std::string(kImuColumns[column]) + "': " + what + " " + format_double(value) + " " + unit +
+              " is beyond the plausible " + format_double(limit) + " " + unit + " (" + option + ")");
+  };
+  const double max_rate = options_.max_rate_deg_s * units::kDegToRad;
+  if (max_rate > 0.0) {
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(s.dtheta[i]) > max_rate * dt)
+        fail(1 + i, "mean angular rate", std::abs(s.dtheta[i]) / dt * units::kRadToDeg, "deg/s",
+             options_.max_rate_deg_s, "--max-rate-deg-s");
+    const double steps[2] = {rotation::wrap_pi(s.enc_x - enc_x_prev_), rotation::wrap_pi(s.enc_z - enc_z_prev_)};
+    for (int i = 0; i < 2; ++i)
+      if (std::abs(steps[i]) > max_rate * dt)
+        fail(7 + i, "encoder rate", std::abs(steps[i]) / dt * units::kRadToDeg, "deg/s", options_.max_rate_deg_s,
+             "--max-rate-deg-s");
+  }
+  const double max_force = options_.max_specific_force_g * units::kStandardGravity;
+  if (max_force > 0.0)
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(s.dvel[i]) > max_force * dt)
+        fail(4 + i, "mean specific force", std::abs(s.dvel[i]) / dt / units::kStandardGravity, "g",
+             options_.max_specific_force_g, "--max-specific-force-g");
 }
 
 std::span<const std::string> ImuLogReader::extra_columns() const {

@@ -44,7 +44,9 @@ std::span<const std::string_view> nav_columns(bool with_errors);
 class ImuLogReader {
  public:
   explicit ImuLogReader(const std::string& path, CsvReaderOptions options = {});
-  /// Next sample; false at the end of the file. Throws LogError.
+  /// Next sample; false at the end of the file. Throws LogError, also for a physically
+  /// implausible sample (CsvReaderOptions::max_rate_deg_s, max_specific_force_g), naming the
+  /// file, the line, the column and the value.
   bool next(models::ImuSample& sample);
 
   /// Names of the extra columns and their values in the row last read.
@@ -53,8 +55,12 @@ class ImuLogReader {
   const CsvReader& csv() const { return csv_; }
 
  private:
+  void check_plausible(const models::ImuSample& sample) const;
   CsvReader csv_;
+  CsvReaderOptions options_;
   std::vector<double> row_;
+  std::size_t rows_ = 0;
+  double t_prev_ = 0.0, enc_x_prev_ = 0.0, enc_z_prev_ = 0.0;
 };
 
 /// The whole log in memory (for tests and short logs). Throws LogError.

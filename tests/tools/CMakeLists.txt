@@ -52,6 +52,19 @@ rins_cli_test(cli_bad_jump 2 "rins: error: .*bad_jump\\.csv:5: time jump"
   navigate --log ${RINS_CLI_DATA}/bad_jump.csv --out ${RINS_CLI_OUT}/cli_bad_jump)
 rins_cli_test(cli_bad_jump_allowed 0 "navigated 5 rows"
   navigate --log ${RINS_CLI_DATA}/bad_jump.csv --max-interval-ratio 3 --out ${RINS_CLI_OUT}/bad_jump_allowed)
+# physically implausible samples are bad input, with file:line, column and value
+rins_cli_test(cli_bad_rate 2 "rins: error: .*bad_rate\\.csv:4: column 'dtheta_x': mean angular rate 11459\\.[0-9]+ deg/s is beyond the plausible 1000 deg/s"
+  navigate --log ${RINS_CLI_DATA}/bad_rate.csv --out ${RINS_CLI_OUT}/cli_bad_rate)
+rins_cli_test(cli_bad_rate_calibrate 2 "rins: error: .*bad_rate\\.csv:4: column 'dtheta_x'"
+  calibrate --log ${RINS_CLI_DATA}/bad_rate.csv --out ${RINS_CLI_OUT}/cal_bad_rate)
+rins_cli_test(cli_bad_rate_allowed 0 "navigated 4 rows"
+  navigate --log ${RINS_CLI_DATA}/bad_rate.csv --max-rate-deg-s 0 --out ${RINS_CLI_OUT}/bad_rate_allowed)
+rins_cli_test(cli_bad_force 2 "rins: error: .*bad_force\\.csv:4: column 'dvel_z': mean specific force 203\\.[0-9]+ g is beyond the plausible 50 g"
+  navigate --log ${RINS_CLI_DATA}/bad_force.csv --out ${RINS_CLI_OUT}/cli_bad_force)
+rins_cli_test(cli_bad_encoder 2 "rins: error: .*bad_encoder\\.csv:4: column 'enc_x': encoder rate 3437\\.[0-9]+ deg/s"
+  navigate --log ${RINS_CLI_DATA}/bad_encoder.csv --out ${RINS_CLI_OUT}/cli_bad_encoder)
+rins_cli_test(cli_bad_max_rate 2 "rins: error: .*--max-rate-deg-s must be a number >= 0"
+  navigate --log ${RINS_CLI_DATA}/good_short.csv --max-rate-deg-s -1 --out ${RINS_CLI_OUT}/cli_bad_max_rate)
 rins_cli_test(cli_bad_backwards 2 "rins: error: .*bad_backwards\\.csv:5: time goes backwards"
   navigate --log ${RINS_CLI_DATA}/bad_backwards.csv --out ${RINS_CLI_OUT}/cli_bad_backwards)
 rins_cli_test(cli_bad_columns 2 "rins: error: .*bad_columns\\.csv:4: expected 9 fields"

@@ -122,9 +122,22 @@ TEST(ImuLog, RoundTripIsBitExact) {
   in[3].enc_x = std::numbers::pi;
   const std::string path = (test_dir() / "imu.csv").string();
   tools::write_imu_log(path, in);
-  const auto out = tools::read_imu_log(path);
+  // the values are not physical (random encoder jumps, DBL_MAX increments): the number format is
+  // under test here, so the plausibility checks of the reader are off
+  tools::CsvReaderOptions no_physics;
+  no_physics.max_rate_deg_s = 0.0;
+  no_physics.max_specific_force_g = 0.0;
+  const auto out = tools::read_imu_log(path, no_physics);
   ASSERT_EQ(out.size(), in.size());
   for (std::size_t k = 0; k < in.size(); ++k) expect_same(out[k], in[k]);
+  // with them on, the same file is refused at the first implausible row, naming it
+  try {
+    tools::read_imu_log(path);
+    ADD_FAILURE() << "the implausible log was accepted";
+  } catch (const tools::LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("imu.csv:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is beyond the plausible"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImuLog, HeaderIsExactlyTheDocumentedOne) {
