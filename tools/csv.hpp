@@ -64,6 +64,7 @@ class CsvReader {
   std::size_t num_required() const { return num_required_; }
   /// Line number (1-based) of the row last returned by next() (1 = header).
   std::size_t line() const { return line_; }
+  const CsvReaderOptions& options() const { return options_; }
   /// Bytes consumed so far and the size of the file, for progress reports.
   std::uint64_t bytes_read() const { return bytes_read_; }
   std::uint64_t file_size() const { return file_size_; }

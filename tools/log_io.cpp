@@ -78,7 +78,7 @@ std::span<const std::string_view> nav_columns(bool with_errors) {
 // ---- IMU log --------------------------------------------------------------------------------
 
 ImuLogReader::ImuLogReader(const std::string& path, CsvReaderOptions options)
-    : csv_(path, kImuColumns, /*allow_extra=*/true, options), options_(options) {}
+    : csv_(path, kImuColumns, /*allow_extra=*/true, options) {}
 
 bool ImuLogReader::next(models::ImuSample& s) {
   if (!csv_.next(row_)) return false;
@@ -101,24 +101,25 @@ void ImuLogReader::check_plausible(const models::ImuSample& s) const {
     csv_.fail("column '" + std::string(kImuColumns[column]) + "': " + what + " " + format_double(value) + " " + unit +
               " is beyond the plausible " + format_double(limit) + " " + unit + " (" + option + ")");
   };
-  const double max_rate = options_.max_rate_deg_s * units::kDegToRad;
+  const CsvReaderOptions& options = csv_.options();
+  const double max_rate = options.max_rate_deg_s * units::kDegToRad;
   if (max_rate > 0.0) {
     for (int i = 0; i < 3; ++i)
       if (std::abs(s.dtheta[i]) > max_rate * dt)
         fail(1 + i, "mean angular rate", std::abs(s.dtheta[i]) / dt * units::kRadToDeg, "deg/s",
-             options_.max_rate_deg_s, "--max-rate-deg-s");
+             options.max_rate_deg_s, "--max-rate-deg-s");
     const double steps[2] = {rotation::wrap_pi(s.enc_x - enc_x_prev_), rotation::wrap_pi(s.enc_z - enc_z_prev_)};
     for (int i = 0; i < 2; ++i)
       if (std::abs(steps[i]) > max_rate * dt)
-        fail(7 + i, "encoder rate", std::abs(steps[i]) / dt * units::kRadToDeg, "deg/s", options_.max_rate_deg_s,
+        fail(7 + i, "encoder rate", std::abs(steps[i]) / dt * units::kRadToDeg, "deg/s", options.max_rate_deg_s,
              "--max-rate-deg-s");
   }
-  const double max_force = options_.max_specific_force_g * units::kStandardGravity;
+  const double max_force = options.max_specific_force_g * units::kStandardGravity;
   if (max_force > 0.0)
     for (int i = 0; i < 3; ++i)
       if (std::abs(s.dvel[i]) > max_force * dt)
         fail(4 + i, "mean specific force", std::abs(s.dvel[i]) / dt / units::kStandardGravity, "g",
-             options_.max_specific_force_g, "--max-specific-force-g");
+             options.max_specific_force_g, "--max-specific-force-g");
 }
 
 std::span<const std::string> ImuLogReader::extra_columns() const {

@@ -57,7 +57,6 @@ class ImuLogReader {
  private:
   void check_plausible(const models::ImuSample& sample) const;
   CsvReader csv_;
-  CsvReaderOptions options_;
   std::vector<double> row_;
   std::size_t rows_ = 0;
   double t_prev_ = 0.0, enc_x_prev_ = 0.0, enc_z_prev_ = 0.0;
