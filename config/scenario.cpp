@@ -32,18 +32,59 @@ namespace {
 // ---- units: SI value = file value * unit --------------------------------------------------
 
 // ---- value constraints ----------------------------------------------------------------------
+// Every number has bounds chosen from physics, in the file's units (config/README.md lists them):
+// wide enough for any real system, narrow enough that nothing downstream overflows, underflows
+// or allocates without end. A bound is closed unless `*_open`; `nonzero` excludes 0 as well.
 struct Check {
-  bool (*ok)(double);
-  const char* reason;
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  bool nonzero = false;
+  const char* why = "";  ///< appended to the message: what the bound stands for
+
+  bool ok(double v) const {
+    if (nonzero && v == 0.0) return false;
+    return (lo_open ? v > lo : v >= lo) && v <= hi;
+  }
+  std::string reason() const {
+    std::string r = std::string("must lie in ") + (lo_open ? "(" : "[") + bound_text(lo) + ", " + bound_text(hi) + "]";
+    if (nonzero) r += " and not be 0";
+    if (*why != '\0') r += std::string(" (") + why + ")";
+    return r;
+  }
+  static std::string bound_text(double v) {
+    if (std::abs(v) < 1e9 && v == std::trunc(v)) return std::to_string(static_cast<long long>(v));
+    std::array<char, 40> buf{};
+    return std::string(buf.data(), std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr);
+  }
 };
-constexpr Check kAny{[](double) { return true; }, ""};
-constexpr Check kPositive{[](double v) { return v > 0.0; }, "must be > 0"};
-constexpr Check kNonNeg{[](double v) { return v >= 0.0; }, "must be >= 0"};
-constexpr Check kSigma{[](double v) { return v >= 0.0; },
-                       "must be >= 0 (a standard deviation or noise density cannot be negative)"};
-constexpr Check kNonZero{[](double v) { return v != 0.0; }, "must not be zero"};
-constexpr Check kLatitude{[](double v) { return std::abs(v) < 90.0; }, "must lie strictly between -90 and 90 degrees"};
-constexpr Check kLongitude{[](double v) { return v >= -180.0 && v <= 360.0; }, "must lie within [-180, 360] degrees"};
+/// [lo, hi]
+constexpr Check within(double lo, double hi, const char* why = "") { return {lo, hi, false, false, why}; }
+/// (lo, hi]
+constexpr Check above(double lo, double hi, const char* why = "") { return {lo, hi, true, false, why}; }
+/// [-m, m]
+constexpr Check magnitude(double m, const char* why = "") { return {-m, m, false, false, why}; }
+/// [-m, m] without 0
+constexpr Check nonzero_magnitude(double m, const char* why = "") { return {-m, m, false, true, why}; }
+
+// Shared bounds (file units).
+constexpr Check kAny{};
+constexpr Check kDurationS = within(0.0, kMaxDurationS, "up to 31 days");
+constexpr Check kInstallationArcsec = magnitude(3600.0, "a residual installation angle of the small-angle model, up to 1 deg");
+constexpr Check kLeverArmMm = magnitude(1000.0, "an accelerometer within 1 m of the rotation centre");
+constexpr Check kGyroBiasDegPerH = magnitude(3600.0, "up to 1 deg/s, beyond the worst MEMS gyro");
+constexpr Check kScaleMisalignmentPpm = magnitude(1e5, "up to 10 %");
+constexpr Check kAccelBiasUg = magnitude(1e5, "up to 0.1 g");
+constexpr Check kCorrTimeS = within(0.01, 1e8, "0.01 s to 3 years");
+constexpr Check kGyroArw = within(0.0, 10.0, "deg/sqrt(h); 0 = off");
+constexpr Check kGyroBiasSigma = within(0.0, 3600.0, "deg/h; 0 = off");
+constexpr Check kGyroRrw = within(0.0, 1000.0, "deg/h/sqrt(h); 0 = off");
+constexpr Check kAccelVrw = within(0.0, 1e5, "ug/sqrt(Hz); 0 = off");
+constexpr Check kAccelBiasSigma = within(0.0, 1e5, "ug; 0 = off");
+constexpr Check kAccelRw = within(0.0, 1e4, "ug/sqrt(s); 0 = off");
+constexpr Check kRateHz = within(0.0, 10000.0, "Hz; 0 = every sample");
+constexpr Check kLatitude = within(-89.9999, 89.9999, "the local-level mechanization is singular at the poles");
+constexpr Check kLongitude = within(-180.0, 360.0);
 
 enum class Need { Optional, Required };
 
@@ -57,35 +98,35 @@ struct Field {
 };
 
 constexpr Field<models::InstallationAngles> kInstallation[] = {
-    {"beta_ax", &models::InstallationAngles::beta_ax, units::kArcsecToRad, kAny},
-    {"beta_ay", &models::InstallationAngles::beta_ay, units::kArcsecToRad, kAny},
-    {"alpha_ax", &models::InstallationAngles::alpha_ax, units::kArcsecToRad, kAny},
-    {"alpha_ay", &models::InstallationAngles::alpha_ay, units::kArcsecToRad, kAny},
-    {"delta_azx", &models::InstallationAngles::delta_azx, units::kArcsecToRad, kAny},
-    {"delta_azy", &models::InstallationAngles::delta_azy, units::kArcsecToRad, kAny},
+    {"beta_ax", &models::InstallationAngles::beta_ax, units::kArcsecToRad, kInstallationArcsec},
+    {"beta_ay", &models::InstallationAngles::beta_ay, units::kArcsecToRad, kInstallationArcsec},
+    {"alpha_ax", &models::InstallationAngles::alpha_ax, units::kArcsecToRad, kInstallationArcsec},
+    {"alpha_ay", &models::InstallationAngles::alpha_ay, units::kArcsecToRad, kInstallationArcsec},
+    {"delta_azx", &models::InstallationAngles::delta_azx, units::kArcsecToRad, kInstallationArcsec},
+    {"delta_azy", &models::InstallationAngles::delta_azy, units::kArcsecToRad, kInstallationArcsec},
 };
 
 constexpr Field<models::ImuNoise> kNoise[] = {
-    {"gyro_arw_deg_per_sqrt_h", &models::ImuNoise::gyro_arw, units::kDegToRad / 60.0, kSigma},
-    {"gyro_bias_instability_deg_per_h", &models::ImuNoise::gyro_bias_instability, units::kDegPerHourToRadPerS, kSigma},
-    {"gyro_bias_corr_time_s", &models::ImuNoise::gyro_bias_corr_time_s, 1.0, kPositive},
+    {"gyro_arw_deg_per_sqrt_h", &models::ImuNoise::gyro_arw, units::kDegToRad / 60.0, kGyroArw},
+    {"gyro_bias_instability_deg_per_h", &models::ImuNoise::gyro_bias_instability, units::kDegPerHourToRadPerS, kGyroBiasSigma},
+    {"gyro_bias_corr_time_s", &models::ImuNoise::gyro_bias_corr_time_s, 1.0, kCorrTimeS},
     {"gyro_rate_random_walk_deg_per_h_per_sqrt_h", &models::ImuNoise::gyro_rate_random_walk, units::kDegPerHourToRadPerS / 60.0,
-     kSigma},
-    {"accel_vrw_ug_per_sqrt_hz", &models::ImuNoise::accel_vrw, units::kMicroGToMPerS2, kSigma},
-    {"accel_bias_instability_ug", &models::ImuNoise::accel_bias_instability, units::kMicroGToMPerS2, kSigma},
-    {"accel_bias_corr_time_s", &models::ImuNoise::accel_bias_corr_time_s, 1.0, kPositive},
-    {"accel_random_walk_ug_per_sqrt_s", &models::ImuNoise::accel_random_walk, units::kMicroGToMPerS2, kSigma},
-    {"encoder_resolution_arcsec", &models::ImuNoise::encoder_resolution_rad, units::kArcsecToRad, kSigma},
+     kGyroRrw},
+    {"accel_vrw_ug_per_sqrt_hz", &models::ImuNoise::accel_vrw, units::kMicroGToMPerS2, kAccelVrw},
+    {"accel_bias_instability_ug", &models::ImuNoise::accel_bias_instability, units::kMicroGToMPerS2, kAccelBiasSigma},
+    {"accel_bias_corr_time_s", &models::ImuNoise::accel_bias_corr_time_s, 1.0, kCorrTimeS},
+    {"accel_random_walk_ug_per_sqrt_s", &models::ImuNoise::accel_random_walk, units::kMicroGToMPerS2, kAccelRw},
+    {"encoder_resolution_arcsec", &models::ImuNoise::encoder_resolution_rad, units::kArcsecToRad, within(0.0, 3600.0, "arcsec, a quantum up to 1 deg; 0 = ideal")},
 };
 
 constexpr Field<filter::ProcessNoise> kFilterNoise[] = {
-    {"gyro_arw_deg_per_sqrt_h", &filter::ProcessNoise::gyro_arw, units::kDegToRad / 60.0, kSigma},
-    {"accel_vrw_ug_per_sqrt_hz", &filter::ProcessNoise::accel_vrw, units::kMicroGToMPerS2, kSigma},
-    {"gyro_bias_rw_deg_per_h_per_sqrt_h", &filter::ProcessNoise::gyro_bias_rw, units::kDegPerHourToRadPerS / 60.0, kSigma},
-    {"accel_bias_rw_ug_per_sqrt_s", &filter::ProcessNoise::accel_bias_rw, units::kMicroGToMPerS2, kSigma},
-    {"dbeta_rw_arcsec_per_sqrt_h", &filter::ProcessNoise::dbeta_rw, units::kArcsecToRad / 60.0, kSigma},
-    {"lever_arm_rw_mm_per_sqrt_h", &filter::ProcessNoise::lever_arm_rw, units::kMmToM / 60.0, kSigma},
-    {"position_rw_mm_per_sqrt_s", &filter::ProcessNoise::position_rw, units::kMmToM, kSigma},
+    {"gyro_arw_deg_per_sqrt_h", &filter::ProcessNoise::gyro_arw, units::kDegToRad / 60.0, kGyroArw},
+    {"accel_vrw_ug_per_sqrt_hz", &filter::ProcessNoise::accel_vrw, units::kMicroGToMPerS2, kAccelVrw},
+    {"gyro_bias_rw_deg_per_h_per_sqrt_h", &filter::ProcessNoise::gyro_bias_rw, units::kDegPerHourToRadPerS / 60.0, kGyroRrw},
+    {"accel_bias_rw_ug_per_sqrt_s", &filter::ProcessNoise::accel_bias_rw, units::kMicroGToMPerS2, kAccelRw},
+    {"dbeta_rw_arcsec_per_sqrt_h", &filter::ProcessNoise::dbeta_rw, units::kArcsecToRad / 60.0, within(0.0, 3600.0, "arcsec/sqrt(h); 0 = a random constant")},
+    {"lever_arm_rw_mm_per_sqrt_h", &filter::ProcessNoise::lever_arm_rw, units::kMmToM / 60.0, within(0.0, 1000.0, "mm/sqrt(h); 0 = a random constant")},
+    {"position_rw_mm_per_sqrt_s", &filter::ProcessNoise::position_rw, units::kMmToM, within(0.0, 1e6, "mm/sqrt(s)")},
 };
 
 template <class E>
@@ -106,23 +147,23 @@ void fields(V& v, S& obj, const Field<S> (&table)[N]) {
 template <class V>
 void segment_fields(V& v, rotation::Segment& sg) {
   v.choice("axis", sg.axis, kAxes, Need::Required);
-  v.num("angle_deg", sg.angle_rad, units::kDegToRad, kNonZero, Need::Required);
-  v.num("rate_deg_s", sg.rate_rad_s, units::kDegToRad, kPositive, Need::Required);
-  v.num("accel_deg_s2", sg.accel_rad_s2, units::kDegToRad, kPositive, Need::Required);
-  v.num("dwell_s", sg.dwell_s, 1.0, kNonNeg);
+  v.num("angle_deg", sg.angle_rad, units::kDegToRad, nonzero_magnitude(36000.0, "up to 100 turns; the sign is the direction"), Need::Required);
+  v.num("rate_deg_s", sg.rate_rad_s, units::kDegToRad, above(0.0, 1000.0, "a gimbal rate up to 1000 deg/s"), Need::Required);
+  v.num("accel_deg_s2", sg.accel_rad_s2, units::kDegToRad, above(0.0, 1e4, "up to 10000 deg/s^2"), Need::Required);
+  v.num("dwell_s", sg.dwell_s, 1.0, kDurationS);
 }
 
 template <class V>
 void imu_parameters(V& v, models::ImuParameters& p) {
   v.section("gyro", [&](V& g) {
-    g.vec("bias_deg_per_h", p.gyro_bias, units::kDegPerHourToRadPerS);
-    g.mat("scale_misalignment_ppm", p.gyro_scale_misalignment, units::kPpmToRatio);
+    g.vec("bias_deg_per_h", p.gyro_bias, units::kDegPerHourToRadPerS, kGyroBiasDegPerH);
+    g.mat("scale_misalignment_ppm", p.gyro_scale_misalignment, units::kPpmToRatio, kScaleMisalignmentPpm);
   });
   v.section("accel", [&](V& a) {
-    a.vec("bias_ug", p.accel_bias, units::kMicroGToMPerS2);
+    a.vec("bias_ug", p.accel_bias, units::kMicroGToMPerS2, kAccelBiasUg);
     a.flow_section("installation_arcsec", [&](V& i) { fields(i, p.install, kInstallation); });
     a.section("lever_arm_mm", [&](V& l) {
-      for (int k = 0; k < 3; ++k) l.vec(kXyz[k], p.lever_arm[k], units::kMmToM);
+      for (int k = 0; k < 3; ++k) l.vec(kXyz[k], p.lever_arm[k], units::kMmToM, kLeverArmMm);
     });
   });
 }
@@ -134,65 +175,65 @@ void scenario_schema(V& v, Scenario& s) {
   v.require(!s.name.empty(), "name", "must not be empty");
   v.text("description", s.description);
   v.section("run", Need::Required, [&](V& r) {
-    r.num("rate_hz", sim.rate_hz, 1.0, kPositive, Need::Required);
-    r.num("duration_s", sim.duration_s, 1.0, kPositive, Need::Required);
+    r.num("rate_hz", sim.rate_hz, 1.0, within(1.0, 10000.0, "an IMU sample rate of 1 Hz to 10 kHz"), Need::Required);
+    r.num("duration_s", sim.duration_s, 1.0, above(0.0, kMaxDurationS, "up to 31 days"), Need::Required);
     r.integer("seed", sim.seed, 0);
   });
   v.section("site", Need::Required, [&](V& r) {
     r.num("latitude_deg", sim.site.position.lat_rad, units::kDegToRad, kLatitude, Need::Required);
     r.num("longitude_deg", sim.site.position.lon_rad, units::kDegToRad, kLongitude, Need::Required);
-    r.num("height_m", sim.site.position.height_m);
-    r.num("heading_deg", sim.site.heading_rad, units::kDegToRad);
-    r.num("pitch_deg", sim.site.pitch_rad, units::kDegToRad);
-    r.num("roll_deg", sim.site.roll_rad, units::kDegToRad);
+    r.num("height_m", sim.site.position.height_m, 1.0, within(-12000.0, 50000.0, "ellipsoidal height from the deepest trench to a stratospheric balloon"));
+    r.num("heading_deg", sim.site.heading_rad, units::kDegToRad, magnitude(360.0));
+    r.num("pitch_deg", sim.site.pitch_rad, units::kDegToRad, magnitude(90.0));
+    r.num("roll_deg", sim.site.roll_rad, units::kDegToRad, magnitude(180.0));
   });
   if constexpr (V::reading) sim.scheme.name = s.name;  // default of rotation.name
   v.section("rotation", Need::Required, [&](V& r) {
     r.text("name", sim.scheme.name);
-    r.num("start_dwell_s", sim.scheme.start_dwell_s, 1.0, kNonNeg);
-    r.integer("repeat", sim.scheme.repeat, 0);
+    r.num("start_dwell_s", sim.scheme.start_dwell_s, 1.0, kDurationS);
+    r.integer("repeat", sim.scheme.repeat, 0, 1000000);
     r.segments("segments", sim.scheme.segments);
   });
   v.section("truth", [&](V& r) { imu_parameters(r, sim.truth); });
   v.section("prior", [&](V& r) { imu_parameters(r, s.prior); });
   v.section("noise", [&](V& r) { fields(r, sim.noise, kNoise); });
   v.section("bump", [&](V& r) {
-    r.num("start_s", sim.bump.start_s, 1.0, kNonNeg);
-    r.num("duration_s", sim.bump.duration_s, 1.0, kNonNeg);
-    r.num("ramp_s", sim.bump.ramp_s, 1.0, kPositive);
-    r.num("speed_m_s", sim.bump.speed_m_s);
-    r.vec("direction_enu", sim.bump.direction_n);
+    r.num("start_s", sim.bump.start_s, 1.0, kDurationS);
+    r.num("duration_s", sim.bump.duration_s, 1.0, kDurationS);
+    r.num("ramp_s", sim.bump.ramp_s, 1.0, above(0.0, 1e4));
+    r.num("speed_m_s", sim.bump.speed_m_s, 1.0, magnitude(100.0, "a motion of the base, up to 100 m/s"));
+    r.vec("direction_enu", sim.bump.direction_n, 1.0, magnitude(1e6, "normalized by the simulator"));
     r.require(sim.bump.direction_n.norm() > 0.0, "direction_enu", "must have a non-zero norm");
   });
   v.section("nav", [&](V& r) {
     r.choice("vertical_channel", s.nav.vertical.mode, kVerticalModes);
-    r.num("vertical_loop_period_s", s.nav.vertical.loop_period_s, 1.0, kPositive);
+    r.num("vertical_loop_period_s", s.nav.vertical.loop_period_s, 1.0, within(1.0, 1e6));
     r.section("initial", [&](V& i) {
-      i.vec("attitude_error_arcsec", s.nav.initial.attitude_error_rad, units::kArcsecToRad);
-      i.vec("velocity_error_m_s", s.nav.initial.velocity_error_m_s);
-      i.vec("position_error_m", s.nav.initial.position_error_m);
+      i.vec("attitude_error_arcsec", s.nav.initial.attitude_error_rad, units::kArcsecToRad, magnitude(36000.0, "up to 10 deg: the error model is small-angle"));
+      i.vec("velocity_error_m_s", s.nav.initial.velocity_error_m_s, 1.0, magnitude(100.0));
+      i.vec("position_error_m", s.nav.initial.position_error_m, 1.0, magnitude(1e5));
     });
   });
   v.section("filter", [&](V& r) {
     filter::FilterConfig& f = s.filter;
-    r.num("propagation_rate_hz", f.propagation_rate_hz, 1.0, kNonNeg);
-    r.num("zupt_rate_hz", f.zupt_rate_hz, 1.0, kNonNeg);
-    r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, units::kMmToM, kPositive);
-    r.num("gate_chi2", f.gate_chi2, 1.0, kNonNeg);
-    r.num("zupt_skip_accel_jump_deg_s2", f.zupt_skip_accel_jump_rad_s2, units::kDegToRad, kNonNeg);
+    r.num("propagation_rate_hz", f.propagation_rate_hz, 1.0, kRateHz);
+    r.num("zupt_rate_hz", f.zupt_rate_hz, 1.0, kRateHz);
+    r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, units::kMmToM, within(1e-6, 1e6));
+    r.num("gate_chi2", f.gate_chi2, 1.0, within(0.0, 1e6, "0 = no gate"));
+    r.num("zupt_skip_accel_jump_deg_s2", f.zupt_skip_accel_jump_rad_s2, units::kDegToRad, within(0.0, 1e6, "0 = never skip"));
     r.boolean("known_position", f.known_position);
-    r.num("position_sigma_m", f.position_sigma_m, 1.0, kPositive);
+    r.num("position_sigma_m", f.position_sigma_m, 1.0, within(1e-6, 1e6));
     r.boolean("feedback", f.feedback);
     r.section("noise", [&](V& n) { fields(n, f.noise, kFilterNoise); });
     r.section("initial_sigma", [&](V& i) {
       filter::InitialSigma& is = f.initial;
-      i.vec("attitude_arcsec", is.attitude, units::kArcsecToRad, kPositive);
-      i.vec("velocity_m_s", is.velocity, 1.0, kPositive);
-      i.vec("position_m", is.position, 1.0, kPositive);
-      i.vec("gyro_bias_deg_per_h", is.gyro_bias, units::kDegPerHourToRadPerS, kPositive);
-      i.vec("accel_bias_ug", is.accel_bias, units::kMicroGToMPerS2, kPositive);
-      i.num("dbeta_arcsec", is.dbeta, units::kArcsecToRad, kPositive);
-      i.num("lever_arm_mm", is.lever_arm, units::kMmToM, kPositive);
+      i.vec("attitude_arcsec", is.attitude, units::kArcsecToRad, within(1e-3, 36000.0));
+      i.vec("velocity_m_s", is.velocity, 1.0, within(1e-9, 100.0));
+      i.vec("position_m", is.position, 1.0, within(1e-6, 1e5));
+      i.vec("gyro_bias_deg_per_h", is.gyro_bias, units::kDegPerHourToRadPerS, within(1e-6, 3600.0));
+      i.vec("accel_bias_ug", is.accel_bias, units::kMicroGToMPerS2, within(1e-3, 1e5));
+      i.num("dbeta_arcsec", is.dbeta, units::kArcsecToRad, within(1e-3, 3600.0));
+      i.num("lever_arm_mm", is.lever_arm, units::kMmToM, within(1e-3, 1000.0));
     });
   });
 }
@@ -222,6 +263,17 @@ std::string describe(const YAML::Node& n) {
 }
 
 bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+
+/// True if `text` is a decimal number that a double cannot hold (std::from_chars says so for an
+/// overflow and for an underflow to zero).
+bool out_of_double_range(const std::string& text) {
+  const char* first = text.data();
+  const char* last = first + text.size();
+  if (first != last && *first == '+') ++first;
+  double v = 0.0;
+  const auto r = std::from_chars(first, last, v);
+  return r.ec == std::errc::result_out_of_range && r.ptr == last;
+}
 
 class Reader {
  public:
@@ -416,10 +468,16 @@ class Reader {
 
   double number(const YAML::Node& n, const YAML::Mark& at, const std::string& path, Check check) const {
     double v = 0.0;
-    if (!is_plain_scalar(n) || !YAML::convert<double>::decode(n, v))
-      fail(at, path, "expected a number, got " + describe(n));
+    const bool decoded = is_plain_scalar(n) && YAML::convert<double>::decode(n, v);
+    // One rule for what a double cannot hold: yaml-cpp refuses 1e400, reads 1e-400 as 0 and
+    // 4e-320 as a subnormal that has lost its precision; all three are refused alike.
+    if (is_plain_scalar(n) && (out_of_double_range(n.Scalar()) || (decoded && std::fpclassify(v) == FP_SUBNORMAL)))
+      fail(at, path,
+           "the number " + n.Scalar() + " is out of the range of a double (overflow, or an underflow below " +
+               Check::bound_text(std::numeric_limits<double>::min()) + "; write 0 for zero)");
+    if (!decoded) fail(at, path, "expected a number, got " + describe(n));
     if (!std::isfinite(v)) fail(at, path, "must be a finite number, got " + n.Scalar());
-    if (!check.ok(v)) fail(at, path, std::string(check.reason) + ", got " + n.Scalar());
+    if (!check.ok(v)) fail(at, path, check.reason() + ", got " + n.Scalar());
     return v;
   }
 
@@ -528,6 +586,29 @@ class Writer {
 
 }  // namespace
 
+namespace {
+
+/// A file cut short (a copy or download that stopped) usually ends without a newline; when its
+/// last line lies inside a structure (indented, a list item, or a key still waiting for its
+/// value) it is refused, since YAML would read it as a complete, shorter file.
+void check_not_truncated(const std::string& text, const std::string& origin) {
+  if (text.empty() || text.back() == '\n') return;
+  const std::size_t begin = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+  const std::string last = text.substr(begin);
+  const std::size_t first = last.find_first_not_of(" \t");  // npos: cut inside the next line's indentation
+  std::string content = first == std::string::npos ? std::string() : last.substr(0, last.find(" #"));
+  while (!content.empty() && (content.back() == ' ' || content.back() == '\t' || content.back() == '\r'))
+    content.pop_back();
+  const bool nested = first == std::string::npos || first > 0 || last[0] == '-' || (!content.empty() && content.back() == ':');
+  if (!nested) return;
+  const auto line = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  throw ConfigError(origin + ":" + std::to_string(line) +
+                    ": the file ends inside a structure without a final newline, so it looks truncated: '" +
+                    last.substr(0, 80) + "' (complete the file, or end it with a newline if it is complete)");
+}
+
+}  // namespace
+
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin) {
   YAML::Node root;
   try {
@@ -558,6 +639,7 @@ Scenario load_scenario(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw ConfigError(path + ": cannot read the scenario file");
+  check_not_truncated(text.str(), path);
   Scenario s = parse_scenario(text.str(), path);
   s.source_path = path;
   return s;

@@ -24,6 +24,9 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The longest run a scenario describes (run.duration_s and every other duration), s: 31 days.
+inline constexpr double kMaxDurationS = 31.0 * 86400.0;
+
 /// How the navigation starts (nav.initial).
 using InitialConditions = nav::InitialErrors;
 

@@ -34,6 +34,10 @@ bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 const SimulatorConfig& Simulator::validated(const SimulatorConfig& cfg) {
   require(std::isfinite(cfg.rate_hz) && cfg.rate_hz > 0.0, "rate_hz must be > 0");
   require(std::isfinite(cfg.duration_s) && cfg.duration_s > 0.0, "duration_s must be > 0");
+  // the sample count must fit its integer (a float-to-integer cast beyond the range is undefined)
+  require(cfg.duration_s * cfg.rate_hz <= kMaxSamples,
+          "duration_s * rate_hz = " + std::to_string(cfg.duration_s * cfg.rate_hz) + " samples; at most " +
+              std::to_string(kMaxSamples) + " are supported");
   return cfg;
 }
 

@@ -56,6 +56,9 @@ struct SimulatorConfig {
 
 class Simulator {
  public:
+  /// The most samples one run may have (a month at 10 kHz is 2.7e10).
+  static constexpr double kMaxSamples = 1e11;
+
   /// Throws std::invalid_argument on an impossible configuration.
   explicit Simulator(const SimulatorConfig& cfg);
 

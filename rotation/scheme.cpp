@@ -62,6 +62,22 @@ Profile::Profile(const Scheme& scheme, double duration_s, double theta_x0, doubl
   if (!scheme.segments.empty() && cycle <= 0.0)
     throw std::invalid_argument("rotation scheme '" + scheme.name + "': a pass over the segments takes no time");
 
+  // resource estimate before allocating: every turn is stored (a Move and its four break times)
+  if (!scheme.segments.empty() && duration_s > scheme.start_dwell_s) {
+    const double passes_in_time = std::floor((duration_s - scheme.start_dwell_s) / cycle) + 1.0;
+    const double passes = scheme.repeat == 0 ? passes_in_time : std::min(passes_in_time, double(scheme.repeat));
+    const double turns = passes * static_cast<double>(scheme.segments.size());
+    if (turns > static_cast<double>(kMaxTurns))
+      throw std::invalid_argument("rotation scheme '" + scheme.name + "': " +
+                                  std::to_string(static_cast<long long>(turns)) + " turns over the run of " +
+                                  std::to_string(static_cast<long long>(duration_s)) + " s (a pass over the " +
+                                  std::to_string(scheme.segments.size()) + " segments takes " +
+                                  std::to_string(cycle) + " s); at most " + std::to_string(kMaxTurns) +
+                                  " turns are supported");
+    moves_.reserve(static_cast<std::size_t>(turns));
+    breaks_.reserve(4 * static_cast<std::size_t>(turns));
+  }
+
   double t = scheme.start_dwell_s;
   double tx = theta_x0, tz = theta_z0;
   for (int pass = 0; !scheme.segments.empty() && t < duration_s && (scheme.repeat == 0 || pass < scheme.repeat); ++pass) {

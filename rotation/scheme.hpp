@@ -51,7 +51,11 @@ struct Trapezoid {
 /// A scheme laid out on [0, duration_s]. Immutable; queries are O(log n).
 class Profile {
  public:
-  /// Throws std::invalid_argument on an invalid scheme (non-positive rate or acceleration, ...).
+  /// The most turns a profile stores (every turn over the run is kept: ~100 bytes each).
+  static constexpr std::size_t kMaxTurns = 5'000'000;
+
+  /// Throws std::invalid_argument on an invalid scheme (non-positive rate or acceleration, ...)
+  /// and on one that would turn more than kMaxTurns times over the run, before allocating.
   Profile(const Scheme& scheme, double duration_s, double theta_x0_rad = 0.0, double theta_z0_rad = 0.0);
 
   GimbalState at(double t) const;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -49,7 +50,7 @@ void ScenarioOptions::add_to(CLI::App& app, bool overrides) {
   if (!overrides) return;
   app.add_option("--seed", seed, "random seed (overrides run.seed)");
   app.add_option("--duration-s", duration_s, "simulated duration in s (overrides run.duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(0.0, config::kMaxDurationS, true));
 }
 
 config::Scenario ScenarioOptions::load(const std::filesystem::path& beside) const {
@@ -75,14 +76,17 @@ void LogOptions::add_to(CLI::App& app, bool required, const std::string& truth_h
   app.add_option("--max-interval-ratio", source.reader.max_interval_ratio,
                  "reject a time interval longer than this many times the first interval (0: no check)")
       ->capture_default_str()
+      ->check(bounded(0.0, 1e6))
       ->needs(log);
   app.add_option("--max-rate-deg-s", source.reader.max_rate_deg_s,
                  "reject a sample whose gyro or encoder rate exceeds this, deg/s (0: no check)")
       ->capture_default_str()
+      ->check(bounded(0.0, 1e6))
       ->needs(log);
   app.add_option("--max-specific-force-g", source.reader.max_specific_force_g,
                  "reject a sample whose specific force exceeds this, g (0: no check)")
       ->capture_default_str()
+      ->check(bounded(0.0, 1e6))
       ->needs(log);
 }
 
@@ -137,6 +141,24 @@ std::filesystem::path resolve_config(const std::string& given, const std::filesy
   if (fs::is_regular_file(in_source)) return in_source;
   throw InputError(std::string("default scenario ") + kDefaultScenario +
                    " not found (looked in the current directory and in " + RINS_SOURCE_DIR + "); give --config FILE");
+}
+
+CLI::Validator bounded(double lo, double hi, bool lo_open) {
+  const std::string range = std::string(lo_open ? "(" : "[") + format_double(lo) + ", " + format_double(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0.0;
+        const char* first = text.data();
+        const char* last = first + text.size();
+        if (first != last && *first == '+') ++first;
+        const auto r = std::from_chars(first, last, v);
+        if (r.ec != std::errc() || r.ptr != last || !std::isfinite(v))
+          return "expected a finite number in " + range + ", got " + text;
+        if (lo_open ? !(v > lo) : !(v >= lo)) return "must lie in " + range + ", got " + text;
+        if (!(v <= hi)) return "must lie in " + range + ", got " + text;
+        return {};
+      },
+      "in " + range);
 }
 
 std::string fmt(double v, const char* printf_format) {

@@ -77,6 +77,10 @@ Command add_scenario_command(CLI::App& app, const std::string& name, const std::
 /// directory, or else to the source tree (RINS_SOURCE_DIR). Throws InputError.
 std::filesystem::path resolve_config(const std::string& given, const std::filesystem::path& beside = {});
 
+/// A CLI11 check that a number option lies in [lo, hi] ((lo, hi] when `lo_open`): a value outside
+/// is bad usage (exit 2) with a message naming the bounds, before any work.
+CLI::Validator bounded(double lo, double hi, bool lo_open = false);
+
 /// Text of the result tables. One number through a printf format (−0 printed as 0).
 std::string fmt(double v, const char* printf_format = "%.4g");
 /// `v` with `decimals` decimals; "-" for NaN.

@@ -168,12 +168,13 @@ Command add_allan(CLI::App& app) {
   sub->add_option("--max-interval-ratio", opt->source.reader.max_interval_ratio,
                   "reject a time interval longer than this many times the first interval (0: no check)")
       ->capture_default_str()
+      ->check(bounded(0.0, 1e6))
       ->needs(log);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--taus", opt->taus, "averaging times log-spaced this many per decade (0: octaves, m = 1, 2, 4, ...)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   return {sub, [opt] {
-            if (opt->taus < 0) throw InputError("--taus must be >= 0 (0: octaves)");
             SampleSource source = opt->source;
             std::optional<config::Scenario> scenario;
             if (source.simulated()) {

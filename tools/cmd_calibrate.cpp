@@ -165,7 +165,8 @@ Command add_calibrate(CLI::App& app) {
   opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--states-rate-hz", opt->in.states_rate_hz, "rows of states.csv per second (0: every sample)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(bounded(0.0, 10000.0));
   sub->add_flag("--save-log", opt->in.save_log, "simulation: also write DIR/imu.csv and DIR/truth.csv")
       ->excludes(opt->log.log);
   sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");

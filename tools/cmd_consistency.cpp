@@ -94,9 +94,9 @@ void add_options(CLI::App& sub, Options& opt) {
   sub.add_option("--noise-scale", opt.noise_scale,
                  "multiply the filter's process-noise densities and ZUPT sigma by K (mistuning check)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(1e-6, 1e6));
   sub.add_option("--zupt-sigma-mm-s", opt.zupt_sigma_mm_s, "override filter.zupt_sigma_mm_s (before --noise-scale)")
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(1e-6, 1e6));
   sub.add_option("--gate-blocks", opt.gate,
                  "checks that decide the exit code: all, none, or a comma list of state, attitude, velocity, position, "
                  "gyro_bias, accel_bias, dbeta, lever_arm_y, lever_arm_z, nis, whiteness")
@@ -110,14 +110,18 @@ void add_options(CLI::App& sub, Options& opt) {
                  "fraction of epochs inside the bounds a gated 'epochs' check (and the NIS, whiteness) needs")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  sub.add_option("--skip-s", opt.mc.skip_s, "epochs before this time are not counted")->capture_default_str();
-  sub.add_option("--epoch-s", opt.mc.epoch_s, "evaluation grid, s")->capture_default_str()->check(CLI::PositiveNumber);
+  sub.add_option("--skip-s", opt.mc.skip_s, "epochs before this time are not counted")
+      ->capture_default_str()
+      ->check(bounded(0.0, config::kMaxDurationS));
+  sub.add_option("--epoch-s", opt.mc.epoch_s, "evaluation grid, s (at least the sample interval)")
+      ->capture_default_str()
+      ->check(bounded(0.0, config::kMaxDurationS, true));
   sub.add_option("--lags", opt.mc.whiteness_lags, "whiteness: autocorrelation lags 1..L (ZUPT periods)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   sub.add_option("--threads", opt.mc.threads, "worker threads (0: one per core)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   sub.add_option("--out", opt.out, "output directory")->capture_default_str();
   sub.footer(
       "Tests. A NEES check whose states are all driven by process noise ('epochs': with the shipped tuning "

@@ -55,7 +55,7 @@ Command add_observability(CLI::App& app) {
                   "scenario YAML file, repeatable (default: config/zhang2015.yaml, config/zhang2015-x-locked.yaml, "
                   "config/sixteen-position.yaml)");
   sub->add_option("--duration-s", opt->duration_s, "simulated duration in s (overrides run.duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(0.0, config::kMaxDurationS, true));
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   return {sub, [opt] {
             std::vector<std::filesystem::path> paths;

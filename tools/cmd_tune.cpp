@@ -94,32 +94,33 @@ void add_options(CLI::App& sub, Options& opt) {
   sub.add_option("--max-interval-ratio", opt.source.reader.max_interval_ratio,
                  "reject a time interval longer than this many times the first interval (0: no check)")
       ->capture_default_str()
+      ->check(bounded(0.0, 1e6))
       ->needs(log);
   sub.add_option("--params", opt.params, "parameters to tune, comma-separated, of: arw, vrw, gyro_bias_rw, "
                                          "accel_bias_rw, zupt, dbeta_rw, lever_arm_rw")
       ->capture_default_str();
   sub.add_option("--start-scale", opt.start_scale, "multiply the starting values of the tuned parameters by K")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(1e-6, 1e6));
   sub.add_option("--max-evals", opt.tune.max_evals, "evaluations (filter runs) of the search; the Hessian adds 2n²")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1000000));
   sub.add_option("--algorithm", opt.algorithm, "NLopt derivative-free method: bobyqa, sbplx, neldermead")
       ->capture_default_str()
       ->check(CLI::IsMember({"bobyqa", "sbplx", "neldermead"}));
   sub.add_option("--bound-decades", opt.tune.bound_decades, "search within the start ± this many decades")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(bounded(0.0, 10.0, true));
   sub.add_option("--prior", opt.priors,
                  "Gaussian prior on ln p, NAME=VALUE[:SIGMA_LN] (VALUE in the key's units, e.g. from rins allan; "
                  "SIGMA_LN default 0.3); repeatable");
   sub.add_option("--threads", opt.tune.threads, "parallel filter runs of the curvature probe and the Hessian")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1024));
   sub.add_option("--base-velocity-noise-mm-s", opt.base_velocity_mm_s,
                  "simulation only: add a white base velocity of this σ per axis (gives the ZUPT noise a truth)")
       ->excludes(log)
-      ->check(CLI::NonNegativeNumber);
+      ->check(bounded(0.0, 1e6));
   sub.add_flag("!--no-hessian", opt.tune.hessian, "skip the finite-difference Hessian (no σ)");
   sub.add_option("--out", opt.out, "output directory")->capture_default_str();
   for (const char* name : {"--seed", "--duration-s"}) sub.get_option(name)->excludes(log);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -300,6 +301,12 @@ struct Tally {
 
 namespace {
 
+/// Shortest text of v, for messages.
+std::string num(double v) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
+}
+
 /// Throws std::invalid_argument on options or a filter configuration the check cannot take.
 void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
   if (o.runs < 2) throw std::invalid_argument("consistency: need at least 2 runs");
@@ -309,6 +316,18 @@ void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
   if (!(o.confidence > 0.0 && o.confidence < 1.0) || !(o.final_confidence > 0.0 && o.final_confidence < 1.0))
     throw std::invalid_argument("consistency: confidences must be in (0, 1)");
   if (o.whiteness_lags < 1) throw std::invalid_argument("consistency: need at least one whiteness lag");
+  const double dt = 1.0 / setup.sim.rate_hz;
+  if (o.epoch_s < dt)
+    throw std::invalid_argument("consistency: the epoch " + num(o.epoch_s) + " s is shorter than the sample interval " +
+                                num(dt) + " s");
+  // resource estimate before allocating: every run keeps a trace of a few numbers per epoch
+  const double epochs = std::floor(setup.sim.duration_s / o.epoch_s + 1e-9) * static_cast<double>(o.runs);
+  const double bytes = epochs * ((3.0 + 2.0 * kNeesChecks) * sizeof(double) + 1.0);
+  if (bytes > o.max_trace_bytes)
+    throw std::invalid_argument("consistency: " + std::to_string(o.runs) + " runs of " + num(setup.sim.duration_s) +
+                                " s at epochs of " + num(o.epoch_s) + " s would keep " +
+                                num(std::round(bytes / 1e8) / 10.0) + " GB of traces (at most " +
+                                num(o.max_trace_bytes / 1e9) + " GB): fewer runs or a longer epoch");
   validate(setup.filter);
 }
 

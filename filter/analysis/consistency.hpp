@@ -102,6 +102,8 @@ struct ConsistencyOptions {
   double final_confidence = 0.99;  ///< bounds of the last-epoch ANEES (RandomConstant checks: one trial)
   int whiteness_lags = 10;  ///< autocorrelation lags 1..L (in ZUPT periods)
   int threads = 0;          ///< 0 = std::thread::hardware_concurrency()
+  /// Refuse (std::invalid_argument) a check whose per-epoch traces would exceed this, bytes.
+  double max_trace_bytes = 8e9;
 };
 
 /// The NEES is evaluated at the grid epochs, which are ZUPT epochs, either after the update (the

@@ -309,7 +309,7 @@ TEST(Schema, ToYamlRoundTripsUnusualValues) {
   s.sim.site.heading_rad = 0.1234567890123;
   s.sim.scheme.name = "null";
   s.sim.scheme.repeat = 3;
-  s.sim.scheme.segments = {{rins::rotation::Axis::X, -1e-7, 1e3, 7e-3, 1e-9},
+  s.sim.scheme.segments = {{rins::rotation::Axis::X, -1e-7, 10.0, 7e-3, 1e-9},
                            {rins::rotation::Axis::Z, 3.0, 0.1, 0.2, 0.0}};
   s.sim.truth.gyro_scale_misalignment << 1e-6, -2e-5, 3.3e-7, 4e-6, 5e-6, -6e-6, 7e-6, 8e-6, 9e-6;
   s.sim.truth.accel_bias << 1e-300, -1e-4, 2.5e-3;
@@ -368,7 +368,7 @@ std::vector<BadCase> bad_cases() {
       edit("DuplicateKey", "  seed: 1\n", "  seed: 1\n  seed: 2\n", "seed: 2", "run.seed", "duplicate key"),
       edit("NegativeSigma", "gyro_arw_deg_per_sqrt_h: 0.002", "gyro_arw_deg_per_sqrt_h: -1", "gyro_arw",
            "noise.gyro_arw_deg_per_sqrt_h",
-           "must be >= 0 (a standard deviation or noise density cannot be negative), got -1"),
+           "must lie in [0, 10] (deg/sqrt(h); 0 = off), got -1"),
       edit("NaN", "rate_hz: 20", "rate_hz: .nan", "rate_hz", "run.rate_hz", "must be a finite number, got .nan"),
       edit("Inf", "accel_bias_instability_ug: 2", "accel_bias_instability_ug: .inf", "accel_bias_instability_ug",
            "noise.accel_bias_instability_ug", "must be a finite number, got .inf"),
@@ -402,11 +402,37 @@ std::vector<BadCase> bad_cases() {
            "site: 39.98\nsite_:\n  latitude_deg: 39.98\n", "site: 39.98", "site",
            "expected a map of keys, got '39.98'"),
       edit("ZeroRate", seg0, "{axis: z, angle_deg: 360, rate_deg_s: 0,", "rate_deg_s: 0",
-           "rotation.segments[0].rate_deg_s", "must be > 0, got 0"),
+           "rotation.segments[0].rate_deg_s", "must lie in (0, 1000] (a gimbal rate up to 1000 deg/s), got 0"),
       edit("NegativeAcceleration", "accel_deg_s2: 30, dwell_s: 5}", "accel_deg_s2: -30, dwell_s: 5}",
-           "accel_deg_s2: -30", "rotation.segments[2].accel_deg_s2", "must be > 0, got -30"),
+           "accel_deg_s2: -30", "rotation.segments[2].accel_deg_s2", "must lie in (0, 10000] (up to 10000 deg/s^2), got -30"),
       edit("ZeroAngle", seg0, "{axis: z, angle_deg: 0, rate_deg_s: 6,", "angle_deg: 0",
-           "rotation.segments[0].angle_deg", "must not be zero"),
+           "rotation.segments[0].angle_deg", "and not be 0"),
+      // bounds from physics on every number (config/README.md): the probe's values
+      edit("HugeRate", "rate_hz: 20", "rate_hz: 1e308", "rate_hz", "run.rate_hz",
+           "must lie in [1, 10000] (an IMU sample rate of 1 Hz to 10 kHz), got 1e308"),
+      edit("TinyRate", "rate_hz: 20", "rate_hz: 1e-300", "rate_hz", "run.rate_hz", "must lie in [1, 10000]"),
+      edit("HugeDuration", "duration_s: 3600", "duration_s: 1e308", "duration_s", "run.duration_s",
+           "must lie in (0, 2678400] (up to 31 days), got 1e308"),
+      edit("HugeHeight", "height_m: 50", "height_m: 1e308", "height_m", "site.height_m", "must lie in [-12000, 50000]"),
+      edit("HugeBias", "bias_ug: [50, -50, 50]", "bias_ug: [50, -50, 1e308]", "bias_ug", "truth.accel.bias_ug[2]",
+           "must lie in [-100000, 100000] (up to 0.1 g), got 1e308"),
+      edit("HugeLeverArm", "y: [0, 15, -10]", "y: [0, 15e9, -10]", "y: [0", "truth.accel.lever_arm_mm.y[1]",
+           "must lie in [-1000, 1000]"),
+      edit("HugeInstallation", "beta_ax: 14.5, beta_ay: -27.7", "beta_ax: 1e308, beta_ay: -27.7", "beta_ax: 1e308",
+           "truth.accel.installation_arcsec.beta_ax", "must lie in [-3600, 3600]"),
+      edit("TinyZuptSigma", "zupt_sigma_mm_s: 0.001", "zupt_sigma_mm_s: 1e-300", "zupt_sigma_mm_s",
+           "filter.zupt_sigma_mm_s", "must lie in [1e-06, 1000000], got 1e-300"),
+      edit("HugeInitialSigma", "dbeta_arcsec: 30", "dbeta_arcsec: 1e308", "dbeta_arcsec",
+           "filter.initial_sigma.dbeta_arcsec", "must lie in [0.001, 3600]"),
+      edit("HugeRepeat", "repeat: 0", "repeat: 1000000000", "repeat: 1000000000", "rotation.repeat",
+           "must be an integer in [0, 1000000]"),
+      // one rule for numbers a double cannot hold: an underflow to zero and a subnormal alike
+      edit("UnderflowToZero", "height_m: 50", "height_m: 1e-400", "height_m", "site.height_m",
+           "the number 1e-400 is out of the range of a double (overflow, or an underflow below 2.2250738585072014e-308; write 0 for zero)"),
+      edit("Subnormal", "height_m: 50", "height_m: 4e-320", "height_m", "site.height_m",
+           "the number 4e-320 is out of the range of a double (overflow, or an underflow below 2.2250738585072014e-308; write 0 for zero)"),
+      edit("Overflow", "height_m: 50", "height_m: 1e400", "height_m", "site.height_m",
+           "the number 1e400 is out of the range of a double"),
       edit("BadAxis", "{axis: x, angle_deg: 180", "{axis: y, angle_deg: 180", "axis: y", "rotation.segments[2].axis",
            "must be one of: x, z; got 'y'"),
       edit("ZeroTimes", "times: 9", "times: 0", "times: 0", "rotation.segments[0].times",
@@ -419,13 +445,13 @@ std::vector<BadCase> bad_cases() {
            "must be an integer in [0, 18446744073709551615], got -3"),
       edit("SegmentsNotAList", "  segments:\n", "  segments: 5\n  segments_:\n", "segments: 5", "rotation.segments",
            "expected a list of segments"),
-      edit("ZeroDuration", "duration_s: 3600", "duration_s: 0", "duration_s", "run.duration_s", "must be > 0, got 0"),
+      edit("ZeroDuration", "duration_s: 3600", "duration_s: 0", "duration_s", "run.duration_s", "must lie in (0, 2678400] (up to 31 days), got 0"),
       edit("LatitudeOutOfRange", "latitude_deg: 39.98", "latitude_deg: 90", "latitude_deg", "site.latitude_deg",
-           "must lie strictly between -90 and 90 degrees"),
+           "must lie in [-89.9999, 89.9999] (the local-level mechanization is singular at the poles), got 90"),
       edit("BadVerticalChannel", "vertical_channel: reference_height", "vertical_channel: damped", "vertical_channel",
            "nav.vertical_channel", "must be one of: reference_height, free; got 'damped'"),
       edit("ZeroLoopPeriod", "vertical_loop_period_s: 100", "vertical_loop_period_s: 0", "vertical_loop_period_s",
-           "nav.vertical_loop_period_s", "must be > 0"),
+           "nav.vertical_loop_period_s", "must lie in [1, 1000000], got 0"),
       edit("ZeroBumpDirection", "nav:\n",
            "bump: {start_s: 60, duration_s: 2, speed_m_s: 0.1, direction_enu: [0, 0, 0]}\nnav:\n",
            "bump:", "bump.direction_enu", "must have a non-zero norm"),
@@ -457,6 +483,45 @@ TEST_P(BadInput, IsRejectedWithFileLineKeyAndReason) {
 INSTANTIATE_TEST_SUITE_P(Config, BadInput, ::testing::ValuesIn(bad_cases()),
                          [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
+// A file cut short (a copy that stopped) must not load as a shorter, complete scenario: every cut
+// inside rotation.segments — where the rest would silently default to zero — is refused, naming
+// the last line. (A cut at a line end is indistinguishable from a short file and not refused.)
+Scenario load_text(const std::string& text, const std::string& path) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+  return load_scenario(path);
+}
+
+TEST(BadInput, TruncatedInsideAStructureIsRefused) {
+  const std::string text = zhang_text();
+  const std::string path = ::testing::TempDir() + "rins_cut.yaml";
+  const std::size_t begin = text.find("  segments:");
+  const std::size_t end = text.find("\ntruth:");
+  ASSERT_NE(begin, std::string::npos);
+  ASSERT_NE(end, std::string::npos);
+  int cuts = 0;
+  for (std::size_t n = begin + 1; n <= end; ++n) {
+    const std::string cut = text.substr(0, n);
+    if (cut.back() == '\n') continue;
+    ++cuts;
+    const int last_line = static_cast<int>(std::count(cut.begin(), cut.end(), '\n')) + 1;
+    try {
+      load_text(cut, path);
+      ADD_FAILURE() << "accepted a file cut after byte " << n << ": ..." << cut.substr(cut.size() - 40);
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(path + ":" + std::to_string(last_line) + ": the file ends inside a structure", 0), 0u)
+          << msg;
+    }
+  }
+  EXPECT_GT(cuts, 500);
+  // the same text with its final newline, or a top-level last line without one, loads
+  EXPECT_NO_THROW(load_text(text.substr(0, end + 1), path));
+  EXPECT_NO_THROW(load_text(text + "bump: {duration_s: 0}", path));
+  // parse_scenario takes text from a program (an emitter's output has no final newline)
+  EXPECT_NO_THROW(parse_scenario(text.substr(0, end), "in-memory"));
+  std::remove(path.c_str());
+}
+
 TEST(BadInput, MissingFileIsNamed) {
   const std::string path = source("config/does-not-exist.yaml");
   try {
@@ -476,7 +541,7 @@ TEST(BadInput, ErrorsFromAFileNameTheFile) {
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()).rfind(path + ":" + std::to_string(line_of(zhang_text(), "rate_deg_s: 30")) +
-                                              ": rotation.segments[2].rate_deg_s: must be > 0",
+                                              ": rotation.segments[2].rate_deg_s: must lie in (0, 1000]",
                                           0),
               0u)
         << e.what();

@@ -63,7 +63,7 @@ rins_cli_test(cli_bad_force 2 "rins: error: .*bad_force\\.csv:4: column 'dvel_z'
   navigate --log ${RINS_CLI_DATA}/bad_force.csv --out ${RINS_CLI_OUT}/cli_bad_force)
 rins_cli_test(cli_bad_encoder 2 "rins: error: .*bad_encoder\\.csv:4: column 'enc_x': encoder rate 3437\\.[0-9]+ deg/s"
   navigate --log ${RINS_CLI_DATA}/bad_encoder.csv --out ${RINS_CLI_OUT}/cli_bad_encoder)
-rins_cli_test(cli_bad_max_rate 2 "rins: error: .*--max-rate-deg-s must be a number >= 0"
+rins_cli_test(cli_bad_max_rate 2 "rins: error: --max-rate-deg-s: must lie in \\[0, 1e\\+06\\], got -1"
   navigate --log ${RINS_CLI_DATA}/good_short.csv --max-rate-deg-s -1 --out ${RINS_CLI_OUT}/cli_bad_max_rate)
 rins_cli_test(cli_bad_backwards 2 "rins: error: .*bad_backwards\\.csv:5: time goes backwards"
   navigate --log ${RINS_CLI_DATA}/bad_backwards.csv --out ${RINS_CLI_OUT}/cli_bad_backwards)
@@ -121,12 +121,13 @@ rins_cli_test(cli_calibrate_help 0 "--states-rate-hz" calibrate --help)
 # exit 1 for a failure that is not the input's fault, exit 2 for the input the engine refuses:
 # two variants of the shipped scenario, written at configure time
 file(READ ${PROJECT_SOURCE_DIR}/config/zhang2015.yaml RINS_SHIPPED)
-# an initial attitude σ whose square underflows to 0: valid input, but the batch smoother's normal
-# matrix is then singular and CHOLMOD stops (a numerical failure)
-string(REPLACE "    attitude_arcsec: [10, 10, 60]" "    attitude_arcsec: [1e-200, 10, 60]" RINS_TINY_SIGMA "${RINS_SHIPPED}")
-file(WRITE ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml "${RINS_TINY_SIGMA}")
+# an initial position σ of 100 km (the bound of the key): valid input, but the batch smoother's
+# normal matrix is then too ill-conditioned and CHOLMOD stops (a numerical failure). (An attitude σ
+# whose square underflows, this test's earlier trigger, is now refused at load time.)
+string(REPLACE "    position_m: [0.1, 0.1, 0.1]" "    position_m: [100000, 100000, 100000]" RINS_VAGUE_SIGMA "${RINS_SHIPPED}")
+file(WRITE ${RINS_CLI_OUT}/vague_position_sigma.yaml "${RINS_VAGUE_SIGMA}")
 rins_cli_test(cli_smooth_factorization_failed 1 "rins: error: batch smoother: CHOLMOD factorization failed"
-  smooth --config ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_tiny_sigma)
+  smooth --config ${RINS_CLI_OUT}/vague_position_sigma.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_vague_sigma)
 # a random walk on Δβ, which the batch smoother takes as a constant: bad input
 string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" RINS_DBETA_RW "${RINS_SHIPPED}")
 file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
@@ -134,8 +135,8 @@ rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: Δβ 
   smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # rins calibrate degrades: the smoother fails on that scenario, the online result is printed and committed, exit 1
 add_test(NAME cli_calibrate_smoother_failed
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_degraded.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/cal_tiny_sigma
-          ${RINS_CLI_OUT}/tiny_attitude_sigma.yaml
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_degraded.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/cal_vague_sigma
+          ${RINS_CLI_OUT}/vague_position_sigma.yaml
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
 # output folders (tools/output_folder.hpp): a failed run leaves an earlier result byte-identical and no
@@ -168,5 +169,27 @@ set_tests_properties(cli_calibrate_model_does_not_fit PROPERTIES FIXTURES_SETUP 
 add_test(NAME cli_calibrate_model_does_not_fit_writes_everything
   COMMAND bash -c "for f in states.csv calibration.yaml nav_prior.csv nav_final.csv scenario.resolved.yaml; do test -s $0/$f || { echo missing $f; exit 1; }; done" ${RINS_CLI_OUT}/cal_model_misfit)
 set_tests_properties(cli_calibrate_model_does_not_fit_writes_everything PROPERTIES FIXTURES_REQUIRED rins_cli_misfit)
+
+# bounds on options and resource estimates (issue 13): bad input, refused before any work, exit 2
+rins_cli_test(cli_tune_start_scale_bound 2 "rins: error: --start-scale: must lie in \\[1e-06, 1e\\+06\\], got 1e300"
+  tune --start-scale 1e300 --out ${RINS_CLI_OUT}/tune_scale)
+rins_cli_test(cli_consistency_epoch_below_sample 2
+  "rins: error: consistency: the epoch 1e-07 s is shorter than the sample interval 0.05 s"
+  consistency --epoch-s 1e-7 --out ${RINS_CLI_OUT}/cons_epoch)
+rins_cli_test(cli_consistency_memory_estimate 2 "rins: error: consistency: 100000 runs of 3600 s at epochs of 0.05 s would keep 1216.8 GB of traces"
+  consistency --epoch-s 0.05 --runs 100000 --out ${RINS_CLI_OUT}/cons_memory)
+rins_cli_test(cli_duration_bound 2 "rins: error: --duration-s: must lie in \\(0, 2678400\\], got 1e308"
+  simulate --duration-s 1e308 --out ${RINS_CLI_OUT}/sim_1e308)
+rins_cli_test(cli_smooth_memory_estimate 2 "rins: error: the batch smoother would need about [0-9.]+ GB for 26784000 epochs"
+  smooth --duration-s 2678400 --out ${RINS_CLI_OUT}/smooth_month)
+# a scenario value beyond its physical bound is refused at load time with file:line (rate_hz: 1e308
+# was a float-to-integer cast beyond range in the simulator)
+string(REPLACE "  rate_hz: 20\n" "  rate_hz: 1e308\n" RINS_HUGE_RATE "${RINS_SHIPPED}")
+file(WRITE ${RINS_CLI_OUT}/huge_rate.yaml "${RINS_HUGE_RATE}")
+rins_cli_test(cli_scenario_rate_bound 2 "rins: error: .*huge_rate\\.yaml:12: run\\.rate_hz: must lie in \\[1, 10000\\]"
+  simulate --config ${RINS_CLI_OUT}/huge_rate.yaml --out ${RINS_CLI_OUT}/sim_huge_rate)
+# a rotation scheme with more turns than a profile stores: refused before allocating
+rins_cli_test(cli_profile_turn_estimate 2 "rins: error: .*rotation scheme 'tiny_turns': [0-9]+ turns over the run of 2678400 s"
+  simulate --config ${RINS_CLI_DATA}/tiny_turns.yaml --out ${RINS_CLI_OUT}/sim_tiny_turns)
 
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
