@@ -199,7 +199,7 @@ Command add_calibrate(CLI::App& app) {
                    "): its estimates and their sigma cannot be trusted. Likely causes: calibration errors outside "
                    "the filter's 21 states (the full size effect: the x accelerometer's lever arm, lever-arm "
                    "components along x, the four other installation angles, scale factors), gimbal motion the "
-                   "lever-arm compensation does not follow (servo lag), a base that moved, or mistuned noise. "
+                   "lever-arm compensation does not follow (servo lag), a base that moved, samples lost from the log (a gap read with --max-interval-ratio 0 loses its increments), or mistuned noise. "
                    "Next steps: rins tune on this log for the noise, rins consistency on a simulation of this "
                    "hardware. Every output is written; exit status " + std::to_string(kModelDoesNotFit) + ".");
               if (*status == kOk) *status = kModelDoesNotFit;

@@ -139,6 +139,12 @@ add_test(NAME cli_calibrate_smoother_failed
           ${RINS_CLI_OUT}/vague_position_sigma.yaml
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# a log with 77 dropped rows accepted with --max-interval-ratio 0: the smoothers do not abort
+# calibrate; the whole table is printed and the model verdict says it does not fit (exit 4)
+add_test(NAME cli_calibrate_dropped_rows
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_dropped_rows.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/dropped_rows
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # output folders (tools/output_folder.hpp): a failed run leaves an earlier result byte-identical and no
 # temporary; a second run into a folder in use fails at once (exit 2) naming the first; a folder
 # where nothing can be created fails at once (exit 2), before the work

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # check_calibrate_degraded.sh RINS DIR CONFIG: `rins calibrate` with a scenario on which the batch
-# smoother's CHOLMOD factorization fails (CONFIG: an initial attitude σ of 1e-200) still prints
+# smoother's CHOLMOD factorization fails (CONFIG: an initial position σ of 100 km) still prints
 # the online table with the smoothed column `-`, says which stage failed and why, writes and
 # commits the online files, and exits 1.
 set -uo pipefail
