@@ -36,13 +36,20 @@ struct StaticRun {
 };
 
 StaticRun read_static(const SampleSource& source) {
+  // resource estimate before allocating: the six phase series are kept whole
+  const double samples = estimated_samples(source);
+  check_memory(samples * 6.0 * sizeof(double), "allan, keeping " + fmt(samples, "%.0f") + " samples of 6 sensors,",
+               "use a shorter log");
   Progress progress("allan");
   SampleStream stream(source);
   const models::ImuSample first = stream.sample();  // t0: its increments are not used
   const Vector6d scale =
       (Vector6d() << Eigen::Vector3d::Constant((1.0 / units::kDegPerHourToRadPerS)), Eigen::Vector3d::Constant((1.0 / units::kMicroGToMPerS2))).finished();
   StaticRun run;
-  for (auto& x : run.phase) x.assign(1, 0.0);
+  for (auto& x : run.phase) {
+    x.reserve(static_cast<std::size_t>(samples * 1.01) + 16);
+    x.assign(1, 0.0);
+  }
   Vector6d ref = Vector6d::Zero(), acc = Vector6d::Zero();
   while (stream.next()) {
     const models::ImuSample& s = stream.sample();

@@ -52,32 +52,6 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
 
 namespace {
 
-/// Samples in the source: the simulation's count, or a log's size over the length of its first
-/// rows (an estimate, for the memory check).
-double estimated_samples(const SampleSource& source) {
-  if (source.simulated()) return source.simulation.duration_s * source.simulation.rate_hz;
-  std::ifstream in(source.log_path, std::ios::binary);
-  std::string head(1 << 16, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  const auto lines = static_cast<double>(std::count(head.begin(), head.end(), '\n'));
-  std::error_code ec;
-  const auto size = static_cast<double>(std::filesystem::file_size(source.log_path, ec));
-  if (ec || lines < 2) return 0.0;  // the reader reports what is wrong with such a file
-  return size / (static_cast<double>(head.size()) / lines);
-}
-
-/// Memory the system can still give (MemAvailable of /proc/meminfo), bytes; 0 where unknown.
-double available_memory_bytes() {
-  std::ifstream in("/proc/meminfo");
-  std::string key;
-  double kib = 0.0;
-  std::string unit;
-  while (in >> key >> kib >> unit)
-    if (key == "MemAvailable:") return kib * 1024.0;
-  return 0.0;
-}
-
 /// The resource estimate before the smoother allocates: it keeps every epoch (the batch smoother
 /// about five N×N matrices an epoch — transition, noise, information, factor fill — the RTS
 /// smoother three). A run that cannot fit is refused as too large an input (exit 2), instead of
@@ -91,16 +65,10 @@ void check_smoother_memory(const config::Scenario& scenario, const SampleSource&
   constexpr double kN = filter::DefaultLayout::kSize;
   const double per_epoch = (options.kind == filter::SmootherKind::Batch ? 5.0 : 3.0) * kN * kN * sizeof(double);
   const double need = epochs * per_epoch;
-  const double have = available_memory_bytes();
-  if (have > 0.0 && need > 0.8 * have) {
-    char msg[360];
-    std::snprintf(msg, sizeof msg,
-                  "the %s smoother would need about %.1f GB for %.0f epochs of %.1f kB; %.1f GB are available: "
-                  "use a shorter log (or calibrate --no-smooth)",
-                  options.kind == filter::SmootherKind::Batch ? "batch" : "RTS",
-                  need / 1e9, epochs, per_epoch / 1e3, have / 1e9);
-    throw InputError(msg);
-  }
+  char what[160];
+  std::snprintf(what, sizeof what, "the %s smoother, keeping %.0f epochs of %.1f kB,",
+                options.kind == filter::SmootherKind::Batch ? "batch" : "RTS", epochs, per_epoch / 1e3);
+  check_memory(need, what, "use a shorter log (or calibrate --no-smooth)");
 }
 
 }  // namespace

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
 #include <cmath>
 #include <optional>
 #include <system_error>
@@ -182,6 +186,44 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
   NavigateSummary out = navigate_log(scenario, in, folder, progress);
   folder.commit();
   return out;
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Resource estimates
+
+/// Samples in the source: the simulation's count, or a log's size over the length of its first
+/// rows (an estimate, for the memory check).
+double estimated_samples(const SampleSource& source) {
+  if (source.simulated()) return source.simulation.duration_s * source.simulation.rate_hz;
+  std::ifstream in(source.log_path, std::ios::binary);
+  std::string head(1 << 16, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const auto lines = static_cast<double>(std::count(head.begin(), head.end(), '\n'));
+  std::error_code ec;
+  const auto size = static_cast<double>(std::filesystem::file_size(source.log_path, ec));
+  if (ec || lines < 2) return 0.0;  // the reader reports what is wrong with such a file
+  return size / (static_cast<double>(head.size()) / lines);
+}
+
+/// Memory the system can still give (MemAvailable of /proc/meminfo), bytes; 0 where unknown.
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kib = 0.0;
+  std::string unit;
+  while (in >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024.0;
+  return 0.0;
+}
+
+void check_memory(double need_bytes, const std::string& what, const std::string& advice) {
+  const double have = available_memory_bytes();
+  if (have <= 0.0 || need_bytes <= 0.8 * have) return;
+  char msg[128];
+  std::snprintf(msg, sizeof msg, " would need about %.1f GB; %.1f GB are available: ", need_bytes / 1e9, have / 1e9);
+  throw InputError(what + msg + advice);
 }
 
 }  // namespace rins::tools

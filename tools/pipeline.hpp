@@ -57,6 +57,15 @@ struct SampleSource {
   bool has_truth() const { return simulated() || !truth_path.empty(); }
 };
 
+/// Samples in the source: the simulation's count, or a log's size over the mean length of its
+/// first rows (an estimate, for resource checks; 0 when unknown).
+double estimated_samples(const SampleSource& source);
+/// Memory the system can still give (MemAvailable of /proc/meminfo), bytes; 0 where unknown.
+double available_memory_bytes();
+/// The resource estimate before a command allocates: throws InputError "<what> would need about
+/// X GB; Y GB are available: <advice>" when `need_bytes` exceeds 80 % of the available memory.
+void check_memory(double need_bytes, const std::string& what, const std::string& advice);
+
 /// One pass over a SampleSource with one sample in memory. Construction reads the initial epoch
 /// t0 (the first row); next() moves to the following sample. The truth rows must have the log's
 /// times exactly. Throws LogError `<file>:<line>: <reason>` on bad input.

@@ -186,8 +186,10 @@ rins_cli_test(cli_consistency_memory_estimate 2 "rins: error: consistency: 10000
   consistency --epoch-s 0.05 --runs 100000 --out ${RINS_CLI_OUT}/cons_memory)
 rins_cli_test(cli_duration_bound 2 "rins: error: --duration-s: must lie in \\(0, 2678400\\], got 1e308"
   simulate --duration-s 1e308 --out ${RINS_CLI_OUT}/sim_1e308)
-rins_cli_test(cli_smooth_memory_estimate 2 "rins: error: the batch smoother would need about [0-9.]+ GB for 26784000 epochs"
+rins_cli_test(cli_smooth_memory_estimate 2 "rins: error: the batch smoother, keeping 26784000 epochs of [0-9.]+ kB, would need about [0-9.]+ GB"
   smooth --duration-s 2678400 --out ${RINS_CLI_OUT}/smooth_month)
+rins_cli_test(cli_allan_memory_estimate 2 "rins: error: allan, keeping 26784000000 samples of 6 sensors, would need about [0-9.]+ GB"
+  allan --config ${RINS_CLI_DATA}/month_10khz.yaml --out ${RINS_CLI_OUT}/allan_month)
 # a scenario value beyond its physical bound is refused at load time with file:line (rate_hz: 1e308
 # was a float-to-integer cast beyond range in the simulator)
 string(REPLACE "  rate_hz: 20\n" "  rate_hz: 1e308\n" RINS_HUGE_RATE "${RINS_SHIPPED}")
