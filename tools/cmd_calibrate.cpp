@@ -102,6 +102,17 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
     }
     os << '\n';
   }
+  if (s.fit && !(s.fit->result.dbeta_valid && s.fit->result.lever_valid)) {  // say why the column is short
+    const filter::FitResult& f = s.fit->result;
+    int up = 0, down = 0, stages = 0;
+    for (const auto& p : f.periods)
+      if (p.fitted) ++(p.z_down ? down : up);
+    for (const auto& st : f.stages)
+      if (st.used) ++stages;
+    const char* missing = !f.dbeta_valid && !f.lever_valid ? "Δβ and lever arms" : !f.dbeta_valid ? "Δβ" : "lever arms";
+    os << "paper fit: no " << missing << " from this run: " << up << " Z-up and " << down << " Z-down periods fitted, "
+       << stages << " flip stages used (Δβ needs a Z-up and a Z-down period, the lever arms two flip stages)\n";
+  }
 }
 }  // namespace
 

@@ -176,6 +176,11 @@ add_test(NAME cli_calibrate_model_does_not_fit_writes_everything
   COMMAND bash -c "for f in states.csv calibration.yaml nav_prior.csv nav_final.csv scenario.resolved.yaml; do test -s $0/$f || { echo missing $f; exit 1; }; done" ${RINS_CLI_OUT}/cal_model_misfit)
 set_tests_properties(cli_calibrate_model_does_not_fit_writes_everything PROPERTIES FIXTURES_REQUIRED rins_cli_misfit)
 
+# a run too short for the paper's fit says why its column is empty
+rins_cli_test(cli_calibrate_fit_column_explained 0
+  "paper fit: no Δβ and lever arms from this run: 1 Z-up and 0 Z-down periods fitted, 0 flip stages used"
+  calibrate --duration-s 600 --no-smooth --out ${RINS_CLI_OUT}/cal_600)
+
 # bounds on options and resource estimates (issue 13): bad input, refused before any work, exit 2
 rins_cli_test(cli_tune_start_scale_bound 2 "rins: error: --start-scale: must lie in \\[1e-06, 1e\\+06\\], got 1e300"
   tune --start-scale 1e300 --out ${RINS_CLI_OUT}/tune_scale)
