@@ -40,7 +40,8 @@ const SimulatorConfig& Simulator::validated(const SimulatorConfig& cfg) {
 Simulator::Simulator(const SimulatorConfig& cfg)
     : cfg_(validated(cfg)),
       profile_(cfg.scheme, cfg.duration_s + 10.0 / cfg.rate_hz),
-      rng_(cfg.seed) {
+      rng_(cfg.seed),
+      drift_rng_(cfg.drift.seed) {
   require(std::abs(cfg.site.position.lat_rad) < 0.5 * std::numbers::pi - 1e-6,
           "latitude must be inside (-90°, 90°)");
   require(cfg.quadrature_pieces >= 1, "quadrature_pieces must be >= 1");
@@ -52,11 +53,16 @@ Simulator::Simulator(const SimulatorConfig& cfg)
           "noise densities must be finite and >= 0");
   require(n.gyro_bias_corr_time_s > 0.0 && n.accel_bias_corr_time_s > 0.0,
           "bias correlation times must be > 0");
+  const TruthDrift& d = cfg.drift;
+  require(finite_nonneg(d.beta_ax_rw) && finite_nonneg(d.beta_ay_rw) && finite_nonneg(d.lever_y_rw[0]) &&
+              finite_nonneg(d.lever_y_rw[1]) && finite_nonneg(d.lever_z_rw[0]) && finite_nonneg(d.lever_z_rw[1]),
+          "drift densities must be finite and >= 0");
 
   dt_ = 1.0 / cfg.rate_hz;
   n_samples_ = static_cast<std::size_t>(std::floor(cfg.duration_s * cfg.rate_hz + 1e-9));
   C_b_n_ = C_b_to_n(cfg.site);
-  C_s_a_ = installation_matrix(cfg.truth.install);
+  params_ = cfg.truth;
+  C_s_a_ = installation_matrix(params_.install);
   gyro_gain_ = Eigen::Matrix3d::Identity() + cfg.truth.gyro_scale_misalignment;
   g_n_ = earth::gravity_n(cfg.site.position.lat_rad, cfg.site.position.height_m);
   w_ie_n_ = earth::w_ie_n(cfg.site.position.lat_rad);
@@ -78,6 +84,26 @@ Simulator::Simulator(const SimulatorConfig& cfg)
   initial_truth_.gimbal = k0.gimbal;
   initial_truth_.gyro_bias_s = cfg.truth.gyro_bias + gyro_gm_;
   initial_truth_.accel_bias_s = cfg.truth.accel_bias + accel_gm_;
+  fill_parameters(initial_truth_);
+}
+
+void Simulator::step_drift() {
+  const TruthDrift& d = cfg_.drift;
+  const double s = std::sqrt(dt_);
+  // six draws per sample whatever the densities, so that each parameter's path depends on the
+  // seed and its own density only
+  params_.install.beta_ax += d.beta_ax_rw * s * drift_normal_(drift_rng_);
+  params_.install.beta_ay += d.beta_ay_rw * s * drift_normal_(drift_rng_);
+  params_.lever_arm[1].y() += d.lever_y_rw[0] * s * drift_normal_(drift_rng_);
+  params_.lever_arm[1].z() += d.lever_y_rw[1] * s * drift_normal_(drift_rng_);
+  params_.lever_arm[2].y() += d.lever_z_rw[0] * s * drift_normal_(drift_rng_);
+  params_.lever_arm[2].z() += d.lever_z_rw[1] * s * drift_normal_(drift_rng_);
+  C_s_a_ = installation_matrix(params_.install);
+}
+
+void Simulator::fill_parameters(TruthState& truth) const {
+  truth.install = params_.install;
+  truth.lever_arm = params_.lever_arm;
 }
 
 double Simulator::quantize(double angle) const {
@@ -179,7 +205,7 @@ void Simulator::integrate(double t0, double t1, Eigen::Vector3d& dtheta, Eigen::
         const Kinematics k = kinematics(t);
         dtheta += w * (gyro_gain_ * k.w_is_s);
         for (int i = 0; i < 3; ++i)
-          dvel[i] += w * accelerometer_output(cfg_.truth, C_s_a_, i, k.f_O_s, k.w_is_s, k.dw_is_s);
+          dvel[i] += w * accelerometer_output(params_, C_s_a_, i, k.f_O_s, k.w_is_s, k.dw_is_s);
       }
     }
   }
@@ -202,6 +228,7 @@ bool Simulator::next(ImuSample& sample, TruthState& truth) {
       gyro_rw_[i] += n.gyro_rate_random_walk * std::sqrt(dt_) * normal_(rng_);
       accel_rw_[i] += n.accel_random_walk * std::sqrt(dt_) * normal_(rng_);
     }
+    if (cfg_.drift.active()) step_drift();
   }
   const Eigen::Vector3d eps = cfg_.truth.gyro_bias + gyro_gm_ + gyro_rw_;
   const Eigen::Vector3d nab = cfg_.truth.accel_bias + accel_gm_ + accel_rw_;
@@ -225,6 +252,7 @@ bool Simulator::next(ImuSample& sample, TruthState& truth) {
   truth.gimbal = k.gimbal;
   truth.gyro_bias_s = eps;
   truth.accel_bias_s = nab;
+  fill_parameters(truth);
   return true;
 }
 

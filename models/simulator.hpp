@@ -5,6 +5,7 @@
 // on pieces split at every discontinuity of the rotation profile, so they are exact to
 // round-off; sensor errors are added on top.
 
+#include <array>
 #include <cstdint>
 #include <random>
 
@@ -28,6 +29,12 @@ struct TruthState {
   rotation::GimbalState gimbal;
   Eigen::Vector3d gyro_bias_s = Eigen::Vector3d::Zero();      ///< total drift during the interval, rad/s
   Eigen::Vector3d accel_bias_s = Eigen::Vector3d::Zero();     ///< total bias during the interval, m/s^2
+  /// True installation angles and accelerometer positions during the interval: those of
+  /// SimulatorConfig::truth, moved by SimulatorConfig::drift when it is active. Filled by the
+  /// simulator only (truth.csv does not carry them; its reader leaves them zero).
+  InstallationAngles install;
+  std::array<Eigen::Vector3d, 3> lever_arm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                           Eigen::Vector3d::Zero()};
 };
 
 /// A short excursion of the base: it moves at constant velocity `speed_m_s` along `direction_n`
@@ -42,6 +49,25 @@ struct BaseMotion {
   bool active() const { return duration_s > 0.0 && speed_m_s != 0.0; }
 };
 
+/// Slow drift of the true calibration parameters that the online filter estimates (continuous
+/// self-calibration): Δβ's angles beta_ax, beta_ay of the installation and the y and z
+/// accelerometers' lever-arm components (r_y·e_y, r_y·e_z) and (r_z·e_y, r_z·e_z). Each follows a
+/// random walk p_k = p_{k−1} + q √dt n_k from its value in SimulatorConfig::truth, held over each
+/// sample's interval like the bias processes, with n_k ~ N(0, 1) from a generator of its own
+/// (`seed`), so the sensor noise is the same with and without drift. This is the filter's own
+/// model of a calibration state (ProcessNoise::dbeta_rw, lever_arm_rw). Densities finite and
+/// >= 0; all zero (the default) = constant truth, the output unchanged bit for bit.
+struct TruthDrift {
+  double beta_ax_rw = 0.0;                                ///< rad/√s
+  double beta_ay_rw = 0.0;                                ///< rad/√s
+  Eigen::Vector2d lever_y_rw = Eigen::Vector2d::Zero();   ///< of (r_y·e_y, r_y·e_z), m/√s
+  Eigen::Vector2d lever_z_rw = Eigen::Vector2d::Zero();   ///< of (r_z·e_y, r_z·e_z), m/√s
+  std::uint64_t seed = 1;
+  bool active() const {
+    return beta_ax_rw != 0.0 || beta_ay_rw != 0.0 || !lever_y_rw.isZero(0.0) || !lever_z_rw.isZero(0.0);
+  }
+};
+
 struct SimulatorConfig {
   Site site;
   double rate_hz = 20.0;
@@ -51,6 +77,7 @@ struct SimulatorConfig {
   ImuParameters truth;
   ImuNoise noise;
   BaseMotion bump;
+  TruthDrift drift;
   int quadrature_pieces = 1;  ///< Gauss–Legendre pieces per smooth part of an interval
 };
 
@@ -87,11 +114,14 @@ class Simulator {
   static const SimulatorConfig& validated(const SimulatorConfig& cfg);
   void integrate(double t0, double t1, Eigen::Vector3d& dtheta, Eigen::Vector3d& dvel) const;
   double quantize(double angle) const;
+  void step_drift();
+  void fill_parameters(TruthState& truth) const;
 
   SimulatorConfig cfg_;
   rotation::Profile profile_;
   Eigen::Matrix3d C_b_n_;
-  Eigen::Matrix3d C_s_a_;
+  ImuParameters params_;  ///< the true parameters of the current interval (cfg_.truth + drift)
+  Eigen::Matrix3d C_s_a_; ///< installation_matrix(params_.install)
   Eigen::Matrix3d gyro_gain_;
   Eigen::Vector3d g_n_, w_ie_n_;
   double dt_;
@@ -99,6 +129,8 @@ class Simulator {
   std::size_t k_ = 0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  std::mt19937_64 drift_rng_;
+  std::normal_distribution<double> drift_normal_{0.0, 1.0};
   Eigen::Vector3d gyro_gm_ = Eigen::Vector3d::Zero(), gyro_rw_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_gm_ = Eigen::Vector3d::Zero(), accel_rw_ = Eigen::Vector3d::Zero();
   ImuSample initial_sample_;
