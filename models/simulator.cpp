@@ -28,6 +28,13 @@ void require(bool ok, const std::string& what) {
 
 bool finite_nonneg(double v) { return std::isfinite(v) && v >= 0.0; }
 
+// The drift's generator: its seed mixed with a stream constant, so that equal values of
+// SimulatorConfig::seed and TruthDrift::seed still give unrelated sequences.
+std::mt19937_64 drift_engine(std::uint64_t seed) {
+  std::seed_seq q{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), 0x64726966u};
+  return std::mt19937_64(q);
+}
+
 }  // namespace
 
 // Checked before anything is built from the configuration.
@@ -41,7 +48,7 @@ Simulator::Simulator(const SimulatorConfig& cfg)
     : cfg_(validated(cfg)),
       profile_(cfg.scheme, cfg.duration_s + 10.0 / cfg.rate_hz),
       rng_(cfg.seed),
-      drift_rng_(cfg.drift.seed) {
+      drift_rng_(drift_engine(cfg.drift.seed)) {
   require(std::abs(cfg.site.position.lat_rad) < 0.5 * std::numbers::pi - 1e-6,
           "latitude must be inside (-90°, 90°)");
   require(cfg.quadrature_pieces >= 1, "quadrature_pieces must be >= 1");

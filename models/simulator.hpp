@@ -50,13 +50,15 @@ struct BaseMotion {
 };
 
 /// Slow drift of the true calibration parameters that the online filter estimates (continuous
-/// self-calibration): Δβ's angles beta_ax, beta_ay of the installation and the y and z
-/// accelerometers' lever-arm components (r_y·e_y, r_y·e_z) and (r_z·e_y, r_z·e_z). Each follows a
-/// random walk p_k = p_{k−1} + q √dt n_k from its value in SimulatorConfig::truth, held over each
-/// sample's interval like the bias processes, with n_k ~ N(0, 1) from a generator of its own
-/// (`seed`), so the sensor noise is the same with and without drift. This is the filter's own
-/// model of a calibration state (ProcessNoise::dbeta_rw, lever_arm_rw). Densities finite and
-/// >= 0; all zero (the default) = constant truth, the output unchanged bit for bit.
+/// self-calibration): the installation angles beta_ax, beta_ay (whose residuals are Δβ_ax,
+/// Δβ_ay) and the lever-arm components (r_y·e_y, r_y·e_z), (r_z·e_y, r_z·e_z) of the y and z
+/// accelerometers. Each follows a random walk p_k = p_{k−1} + q √dt n_k from its value in
+/// SimulatorConfig::truth, held over each sample's interval like the bias processes, with
+/// n_k ~ N(0, 1) from a generator of its own (`seed`; a stream apart from SimulatorConfig::seed's
+/// even when the two are equal), so the sensor noise is the same with and without drift. This is
+/// the filter's own model of a random-walk calibration state (ProcessNoise::dbeta_rw,
+/// lever_arm_rw). Densities finite and >= 0; all zero (the default) = constant truth, the output
+/// unchanged bit for bit.
 struct TruthDrift {
   double beta_ax_rw = 0.0;                                ///< rad/√s
   double beta_ay_rw = 0.0;                                ///< rad/√s
