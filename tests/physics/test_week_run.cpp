@@ -34,9 +34,10 @@ static_assert(L::lever_y.idx == kFirst + 2 && L::lever_z.idx == kFirst + 4, "Δ�
 // The fraction of hourly checks inside 2σ. For a consistent filter each check is inside with
 // p = 0.9545. Over 168 hours the binomial standard error of a state's fraction is
 // √(p(1−p)/168) = 0.016 and of the six states pooled (1008 checks) 0.0066, taking the hours as
-// independent (the error of a random-walk state forgets within a few flips, ~10 min apart, but
-// the six states are correlated with each other, so the pooled figure is the looser one). The
-// bounds are p − 3 standard errors: 0.906 per state, 0.934 pooled (99.9 % one-sided each).
+// independent (the error of a random-walk state forgets in about σ²/q², minutes here, far less
+// than an hour; the six states are correlated with each other, which makes the pooled bound the
+// stricter one). The bounds are p − 3 standard errors: 0.906 per state, 0.934 pooled (99.9 %
+// one-sided each).
 constexpr double kInsideP = 0.9545;
 constexpr double kMinInsidePerState = 0.906;
 constexpr double kMinInsidePooled = 0.934;

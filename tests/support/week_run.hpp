@@ -21,8 +21,7 @@ inline constexpr double kDayS = 24.0 * kHourS;
 inline constexpr double kPerSqrtHour = 1.0 / 60.0;  ///< 1/√h in 1/√s
 
 /// Densities of the drift: over a week (√168 h ≈ 13) Δβ moves by about 13″ (1σ), the size of
-/// the shipped residuals, and each lever-arm component by about 4 mm, many times the filter's
-/// accuracy after an hour; per hour they move by less than that accuracy (slow drift).
+/// the shipped residuals, and each lever-arm component by about 4 mm, a fifth of the arms.
 inline constexpr double kDbetaDriftArcsecPerSqrtH = 1.0;
 inline constexpr double kLeverArmDriftMmPerSqrtH = 0.3;
 inline constexpr std::uint64_t kDriftSeed = 13;
