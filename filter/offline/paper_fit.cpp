@@ -114,7 +114,7 @@ namespace {
 
 constexpr double kTauS = 100.0;                        // time unit of the trend polynomials
 constexpr double kRestRate = 1e-4;                     // |θ̇x| below this (rad/s): X at rest
-constexpr double kLevelCos = 0.99;                     // |cos θx| above this: Z up or down
+constexpr double kLevelCos = 0.99;                     // |(C_s^n)_Uz| above this: Z up or down
 constexpr double kBlockTurn = 2.0 * std::numbers::pi;  // blocks of the sandwich covariance: one Z turn
 constexpr int kStageCols = 12;                         // 1, τ, Cx, Cy, Cfx, Cfy, Cz, L0..L3, v
 constexpr int kStageLocals = 2, kStageGlobal = 7;      // locals 1, τ; known Cx..Cz; globals L0..L3
@@ -140,7 +140,8 @@ struct Step {
 };
 
 /// One fit window (a period or a stage): running regressors and the Gram matrix of
-/// [regressors, v] per horizontal axis (lower triangle).
+/// [regressors, v] per axis (lower triangle): E and N, and for a stage also U (the free vertical
+/// velocity error, whose step at an X turn carries r_z·e_y: DESIGN.md §3.3).
 struct Window {
   bool stage = false, z_down = false;
   int trend = 1;
@@ -149,7 +150,7 @@ struct Window {
   double turn_z = 0.0, rate_z = 0.0;
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
   Increment sum;
-  std::array<Eigen::MatrixXd, 2> gram;
+  std::array<Eigen::MatrixXd, 3> gram;  // E, N; U for stages only
   Eigen::Matrix3d gram_up = Eigen::Matrix3d::Zero();   // [1, τ, free vertical velocity error]
   std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // periods: the Gram matrices per full Z turn
   std::vector<Eigen::Matrix3d> blocks_up;
@@ -183,7 +184,7 @@ struct Window {
       blocks.resize(block + 1, {zero, zero});
       blocks_up.resize(block + 1, Eigen::Matrix3d::Zero());
     }
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < (stage ? 3 : 2); ++k) {
       int i = 0;
       if (stage) {
         x[i++] = 1.0;
@@ -273,7 +274,9 @@ struct PaperFit::Impl {
       if (!(in.t > t_prev)) throw std::invalid_argument("paper fit: time does not increase");
       const Step s = step(in);
       const bool moving = std::abs(rotation::wrap_pi(in.gimbal.theta_x - g_prev.theta_x)) > kRestRate * (in.t - t_prev);
-      const double c = std::cos(in.gimbal.theta_x);
+      // Z up or down from the data: the vertical component of the IMU z axis, C_s^n = C_b^n(site)
+      // R_x(θx) R_z(θz) (a base with roll 180°, or an FRD IMU, starts with Z down at θx = 0)
+      const double c = C_s_n(in.gimbal.theta_x, in.gimbal.theta_z)(2, 2);
       // periods: X at rest, Z up or down
       if (moving || std::abs(c) < kLevelCos || (period && period->z_down != (c < 0.0))) close_period();
       if (!moving && std::abs(c) >= kLevelCos) {
@@ -459,14 +462,26 @@ Eigen::Vector2d combined(const PeriodFit& p) { return p.bias; }
 /// The z accelerometer's equivalent bias of a period from its vertical slope (no vertical error that does not flip).
 double z_bias(const PeriodFit& p) { return p.has_vertical ? (p.z_down ? -p.slope_up : p.slope_up) : 0.0; }
 
+/// The reduced stage equations per axis (E, N and, with vertical data, U) with their degrees of
+/// freedom; S, s the sum weighted per axis (`weight`: 1/σ² of that axis's residuals).
 struct StageSystem {
   Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
   Eigen::Vector4d s = Eigen::Vector4d::Zero();
-  std::array<Reduced, 2> axes;
+  std::array<Reduced, 3> axes;
+  int n_axes = 2;
+  std::array<double, 3> axis_dof{};
   double dof = 0.0;
+  void weigh(const std::array<double, 3>& weight) {
+    S.setZero();
+    s.setZero();
+    for (int k = 0; k < n_axes; ++k) {
+      S += weight[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)].S;
+      s += weight[static_cast<std::size_t>(k)] * axes[static_cast<std::size_t>(k)].s;
+    }
+  }
 };
 
-std::optional<StageSystem> stage_system(const Window& w, const std::vector<PeriodFit>& periods) {
+std::optional<StageSystem> stage_system(const Window& w, const std::vector<PeriodFit>& periods, bool vertical) {
   const double tm = 0.5 * (w.t0 + w.t1);
   const auto bu = bias_at(periods, false, tm, combined), bd = bias_at(periods, true, tm, combined);
   if (!bu || !bd) return std::nullopt;
@@ -476,14 +491,15 @@ std::optional<StageSystem> stage_system(const Window& w, const std::vector<Perio
   wv.segment<2>(kStageLocals + 2) = -0.5 * (*bu - *bd);  // ∫ C_s^n d f_z^s/g dt
   wv[kStageLocals + 4] = -0.5 * (*bias_at(periods, false, tm, z_bias) + *bias_at(periods, true, tm, z_bias));
   StageSystem sys;
-  for (int k = 0; k < 2; ++k) {
+  sys.n_axes = vertical ? 3 : 2;
+  for (int k = 0; k < sys.n_axes; ++k) {
     Reduced& r = sys.axes[static_cast<std::size_t>(k)];
     r = reduce(w.full(k), kStageLocals, wv, kStageGlobal, 4);
     if (!r.ok) return std::nullopt;
-    sys.S += r.S;
-    sys.s += r.s;
-    sys.dof += static_cast<double>(w.n) - kStageLocals;
+    sys.axis_dof[static_cast<std::size_t>(k)] = static_cast<double>(w.n) - kStageLocals;
+    sys.dof += sys.axis_dof[static_cast<std::size_t>(k)];
   }
+  sys.weigh({1.0, 1.0, 1.0});
   return sys;
 }
 
@@ -499,42 +515,72 @@ double scatter_inflation(const std::vector<Eigen::Vector4d>& pieces, const Eigen
   return std::sqrt(std::max(1.0, (var / n).cwiseQuotient(var_formal).mean()));
 }
 
-/// The lever arms from all stages.
-void fit_stages(const std::vector<Window>& windows, const std::vector<PeriodFit>& periods, FitResult& out) {
+/// The lever arms from all stages: one least squares over the E, N and U stage equations, each
+/// axis weighted by the inverse of its residual variance (the U channel, free of the attitude
+/// errors, is quieter than the horizontal ones), re-weighted `kWeightPasses` times.
+void fit_stages(const std::vector<Window>& windows, const std::vector<PeriodFit>& periods, bool vertical,
+                FitResult& out) {
+  constexpr int kWeightPasses = 2;
   out.stages.clear();
-  StageSystem total;
   std::vector<std::optional<StageSystem>> systems;
   for (const Window& w : windows) {
-    systems.push_back(stage_system(w, periods));
+    systems.push_back(stage_system(w, periods, vertical));
     StageFit& f = out.stages.emplace_back();
     f.t_start = w.t0;
     f.t_end = w.t1;
     f.samples = w.n;
     f.used = systems.back().has_value();
-    if (!f.used) continue;
-    total.S += systems.back()->S;
-    total.s += systems.back()->s;
-    total.dof += systems.back()->dof;
-    if (const auto inv = inverse_spd(systems.back()->S)) {
-      f.solo = true;
-      f.alone = *inv * systems.back()->s;
-    }
   }
-  const auto inv = inverse_spd(total.S);
-  out.lever_valid = inv.has_value();
-  if (!inv) return;
-  const Eigen::Vector4d c = *inv * total.s;
-  double sum_rss = 0.0;
+  std::array<double, 3> weight{1.0, 1.0, 1.0};
+  Eigen::Vector4d c = Eigen::Vector4d::Zero();
+  std::optional<Eigen::MatrixXd> inv;
+  double dof = 0.0;
+  for (int pass = 0;; ++pass) {
+    Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d s = Eigen::Vector4d::Zero();
+    dof = 0.0;
+    for (auto& sys : systems)
+      if (sys) {
+        sys->weigh(weight);
+        S += sys->S;
+        s += sys->s;
+        dof += sys->dof;
+      }
+    inv = inverse_spd(S);
+    out.lever_valid = inv.has_value();
+    if (!inv) return;
+    c = *inv * s;
+    if (pass == kWeightPasses) break;
+    std::array<double, 3> rss_k{}, dof_k{};
+    for (const auto& sys : systems)
+      if (sys)
+        for (int k = 0; k < sys->n_axes; ++k) {
+          const auto kk = static_cast<std::size_t>(k);
+          rss_k[kk] += rss(sys->axes[kk], c);
+          dof_k[kk] += sys->axis_dof[kk];
+        }
+    for (std::size_t k = 0; k < 3; ++k)
+      if (dof_k[k] > 0.0) weight[k] = dof_k[k] / std::max(rss_k[k], 1e-30);
+  }
+  double sum_wrss = 0.0;
   std::vector<Eigen::Vector4d> pieces;
   for (std::size_t i = 0; i < windows.size(); ++i) {
     if (!systems[i]) continue;
-    double r = 0.0;
-    for (const Reduced& a : systems[i]->axes) r += rss(a, c);
-    sum_rss += r;
-    out.stages[i].rms = std::sqrt(r / (2.0 * static_cast<double>(windows[i].n)));
-    if (out.stages[i].solo) pieces.push_back(out.stages[i].alone);
+    double r = 0.0, wr = 0.0;
+    for (int k = 0; k < systems[i]->n_axes; ++k) {
+      const double rk = rss(systems[i]->axes[static_cast<std::size_t>(k)], c);
+      r += rk;
+      wr += weight[static_cast<std::size_t>(k)] * rk;
+    }
+    sum_wrss += wr;
+    out.stages[i].rms = std::sqrt(r / (systems[i]->n_axes * static_cast<double>(windows[i].n)));
+    if (const auto solo = inverse_spd(systems[i]->S)) {
+      out.stages[i].solo = true;
+      out.stages[i].alone = *solo * systems[i]->s;
+      pieces.push_back(out.stages[i].alone);
+    }
   }
-  const Eigen::Matrix4d cov = std::max(sum_rss / std::max(1.0, total.dof - 4.0), 1e-30) * *inv;
+  const Eigen::Matrix4d cov = std::max(sum_wrss / std::max(1.0, dof - 4.0), 1e-30) * *inv;
   const double k = scatter_inflation(pieces, cov.diagonal());
   out.lever = c;
   out.lever_cov = k * k * cov;
@@ -686,7 +732,7 @@ FitResult PaperFit::solve() const {
     for (std::size_t i = 0; i < work.periods.size(); ++i)
       out.periods.push_back(fit_period(work.periods[i], static_cast<int>(i), lever, o, work.vertical));
     if (it == o.iterations) break;
-    fit_stages(work.stages, out.periods, out);
+    fit_stages(work.stages, out.periods, work.vertical, out);
     if (out.lever_valid) lever = out.lever;
   }
   fit_dbeta(out, o);

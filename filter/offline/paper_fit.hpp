@@ -3,6 +3,9 @@
 // §3.3), the batch baseline of the online filter. Pure computation: it takes, sample by sample,
 // the free-inertial velocity error of a stationary run and the encoder data, and fits:
 //
+//  * Z up or down from the data: the sign of (C_s^n)_Uz, the vertical component of the IMU z
+//    axis from the site attitude and the encoder angles (a base with roll 180° or an FRD IMU
+//    starts with Z down at θx = 0; DESIGN.md §3.3).
 //  * Per period with X at rest and Z up or down, per horizontal axis k ∈ {E, N}, Eq 21 read
 //    from the physics (Eq 17–19 is ΔV = ∫ C_s^n ∇ dt):
 //      v_k(t) = b_x J_kx(t) + b_y J_ky(t) + Σ_j c_j (t − t_start)^j + Σ_m r_m L_km(t),
@@ -32,14 +35,19 @@
 //    (z,z), ∫K dt = [Δω]× + dt [ω̄]×[ω̄]× from the encoder rates (the model of the sensor
 //    compensation; for a turn about X it is Eq 20's −α R cos θ + ω² R sin θ: Eq 22's steps at
 //    the start and end, Eq 23's ramp in the middle). m = (b_U + b_D)/2 and d = (b_U − b_D)/2 are
-//    the horizontal biases of the neighbouring periods (the Δβ part follows f_z^s = g cos θx
-//    through the turn). b_z, the z accelerometer's equivalent bias, enters the horizontal
+//    the horizontal biases of the neighbouring periods (the Δβ part follows f_z^s through the
+//    turn). The same equation is applied to the U channel, the free vertical velocity error
+//    (Eq 22 on U): the z accelerometer's arm along e_y makes a step ω̇_x r_z·e_y at each edge of
+//    the turn, where its axis is vertical, and the horizontal channel barely sees it (its two
+//    edges cancel); the vertical stage determines r_z·e_y (DESIGN.md §3.3). The E, N and U
+//    equations are weighted by the inverse of their pooled residual variances. b_z, the z accelerometer's equivalent bias, enters the horizontal
 //    velocity during an X turn exactly like the centripetal term of r_z·e_z and cannot be
 //    separated from it there; the paper's Eq 22–23 assume it calibrated.
 //    It is taken from the rest periods' free vertical velocity error (FitInput::dv_up_free):
 //    its slope is ±b_z plus what does not flip, and the step ∇' gives 2 b_z (as Eq 14–16 for x
-//    and y); without vertical data b_z = 0. One linear least squares in the four lever-arm
-//    components over all stages, a constant and a slope per stage and axis eliminated. The
+//    and y); without vertical data b_z = 0 and the stages use E and N only. One linear least
+//    squares in the four lever-arm components over all stages, a constant and a slope per stage
+//    and axis eliminated. The
 //    period and stage fits depend on each other (b, the Z-turn centripetal term) and are
 //    alternated `iterations` times.
 //

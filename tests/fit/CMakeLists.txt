@@ -1,5 +1,5 @@
 # tests/fit: the paper's batch calibration (filter/offline/paper_fit.hpp, rins fit).
-rins_add_test(test_paper_fit test_paper_fit.cpp)
+rins_add_test(test_paper_fit test_paper_fit.cpp LONG "PaperFit.LeverZYOverTwentySeeds")
 
 # the command line: the paper's experiment simulated for 1300 s (one Z-up and one Z-down period)
 add_test(NAME cli_fit

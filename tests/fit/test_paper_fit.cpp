@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -13,6 +16,7 @@
 #include "filter/offline/paper_fit.hpp"
 #include "support/run_support.hpp"
 #include "models/units.hpp"
+#include "tools/offline.hpp"
 
 namespace rins::test {
 namespace {
@@ -210,6 +214,179 @@ TEST(PaperFit, BiasCalibratedWithZUpOrNot) {
   EXPECT_GT(n_down.cwiseAbs().maxCoeff(), 1.0);  // that reading halves Δβ and adds Δ∇/2g (50 µg ≈ 2.6″)
   const filter::PeriodFit& up = calibrated[1].periods.front();
   EXPECT_LT(up.bias.norm(), 0.05 * units::kMicroGToMPerS2);  // Z up is clean when the bias was calibrated with Z up
+}
+
+// ---- any start: Z down at t0, FRD axes, any heading ---------------------------------------
+
+// Physics of the vertical stage (DESIGN.md §3.3): the z accelerometer at r_z = (0, r, 0) sees
+// e_z·(ω̇ × r_z + ω × (ω × r_z)) = ω̇_x r during a turn about X, so the free vertical velocity
+// error steps by r ∫ (C_s^n)_Uz ω̇_x dt across the turn (≈ 2|ω_x| r (1 − θ_a²/10) from rest to
+// rest on a level base, θ_a the angle of the acceleration ramp), while the horizontal channel
+// sees r ∫ (C_s^n)_Nz ω̇_x dt, whose two edges cancel. Noise-free, against the simulator.
+TEST(PaperFit, VerticalStageOfTheZAccelerometerArmAlongY) {
+  for (const double roll_deg : {0.0, 180.0}) {
+    config::Scenario s = load_shipped("zhang2015");
+    make_ideal(s);
+    s.sim.site.roll_rad = roll_deg * units::kDegToRad;
+    const double r = 12.0 * units::kMmToM;
+    s.sim.truth.lever_arm[2] = Eigen::Vector3d(0.0, r, 0.0);
+    s.sim.duration_s = 660.0;
+    models::Simulator sim(s.sim);
+    nav::Navigator navigator(initial_state(s, sim), sim.initial_sample(), s.prior, s.nav.vertical);
+    filter::FitFeed feed(s.sim.site.position);
+    feed.start(navigator, sim.initial_sample(), sim.initial_truth().v_n);
+    std::vector<double> t, up, north, east;
+    std::vector<bool> moving;
+    models::ImuSample sample;
+    models::TruthState truth;
+    double theta_prev = sim.initial_sample().enc_x;
+    while (sim.next(sample, truth)) {
+      navigator.push(sample);
+      const filter::FitInput& in = feed.next(navigator, truth.v_n);
+      t.push_back(in.t);
+      up.push_back(in.dv_up_free);
+      east.push_back(in.dv_n.x());
+      north.push_back(in.dv_n.y());
+      moving.push_back(sample.enc_x != theta_prev);
+      theta_prev = sample.enc_x;
+    }
+    const auto first = static_cast<std::size_t>(std::find(moving.begin(), moving.end(), true) - moving.begin());
+    std::size_t last = first;
+    while (last + 1 < moving.size() && moving[last + 1]) ++last;
+    ASSERT_LT(last + 60, t.size());
+    const std::size_t a = first - 40, b = last + 40;  // 2 s of rest either side
+    // expected: r ∫ (C_s^n)_Uz ω̇_x dt from the true kinematics (midpoint rule, 1e-4 s)
+    double expected = 0.0, expected_n = 0.0;
+    constexpr double h = 1e-4;
+    for (double tt = t[a] + 0.5 * h; tt < t[b]; tt += h) {
+      const models::Simulator::Kinematics k = sim.kinematics(tt);
+      expected += r * k.C_s_n(2, 2) * k.gimbal.accel_x * h;
+      expected_n += r * k.C_s_n(1, 2) * k.gimbal.accel_x * h;
+    }
+    const double w = 30.0 * units::kDegToRad, alpha = 30.0 * units::kDegToRad, theta_a = w * w / (2.0 * alpha);
+    const double closed = 2.0 * w * r * (1.0 - theta_a * theta_a / 10.0) * (roll_deg == 0.0 ? 1.0 : -1.0);
+    const double dv_up = up[b] - up[a], dv_h = std::hypot(north[b] - north[a], east[b] - east[a]);
+    std::printf(
+        "[measured] site roll %.0f deg, r_z.e_y = 12 mm, first X turn: vertical stage %+.4f mm/s, expected "
+        "r*int(C_Uz dw_x) %+.4f, closed form 2 w r (1 - th_a^2/10) %+.4f; horizontal stage %.4f mm/s (expected N "
+        "%+.4f)\n",
+        roll_deg, dv_up * 1e3, expected * 1e3, closed * 1e3, dv_h * 1e3, expected_n * 1e3);
+    EXPECT_NEAR(dv_up, expected, 2e-3 * std::abs(expected));
+    EXPECT_NEAR(closed, expected, 1e-3 * std::abs(expected));
+    EXPECT_LT(dv_h, 0.05 * std::abs(dv_up));  // the horizontal channel barely sees it
+  }
+}
+
+/// A z-down start: the shipped scenario on a base with roll 180° (Z down at θx = 0); heading 90°
+/// makes the IMU axes FRD (x north = forward, y east = right, z down).
+config::Scenario z_down_start(double heading_deg) {
+  config::Scenario s = load_shipped("zhang2015");
+  s.sim.site.roll_rad = 180.0 * units::kDegToRad;
+  s.sim.site.heading_rad = heading_deg * units::kDegToRad;
+  return s;
+}
+
+const filter::CalibrationRow& row(const std::vector<filter::CalibrationRow>& table, const std::string& name) {
+  const auto it = std::find_if(table.begin(), table.end(), [&](const auto& r) { return r.name == name; });
+  if (it == table.end()) throw std::runtime_error("no row " + name);
+  return *it;
+}
+
+// rins fit's path (fit_source) on a z-down FRD start and a z-down start at another heading: the
+// periods are classified from the data, every estimate (the z accelerometer bias +50 µg included)
+// within 3σ of the truth, with the right sign.
+TEST(PaperFit, ZDownFrdStartGivesTheRightSigns) {
+  for (const double heading : {90.0, 37.0}) {
+    const config::Scenario s = z_down_start(heading);
+    tools::SampleSource src;
+    src.simulation = s.sim;
+    const tools::FitRun run = tools::fit_source(s, src, filter::fit_options_for(s.sim.site));
+    ASSERT_FALSE(run.result.periods.empty());
+    EXPECT_TRUE(run.result.periods.front().z_down);
+    for (const auto& p : run.result.periods) EXPECT_EQ(p.z_down, p.index % 2 == 0);
+    char what[64];
+    std::snprintf(what, sizeof what, "z-down start, heading %.0f deg", heading);
+    report(what, run.result, s);
+    for (const auto& r : run.table) {
+      if (!r.truth || r.angle || r.name.rfind("R_a", 0) == 0) continue;
+      std::printf("[measured]   %-14s %+9.3f truth %+9.3f 3sigma %.3f %s\n", r.name.c_str(), r.estimate, *r.truth,
+                  3.0 * r.sigma, r.unit.c_str());
+      EXPECT_LT(std::abs(r.estimate - *r.truth), 3.0 * r.sigma) << what << ' ' << r.name;
+    }
+    const filter::CalibrationRow& bz = row(run.table, "accel_bias_z");
+    EXPECT_GT(bz.estimate, 0.0);
+    EXPECT_NEAR(bz.estimate, 50.0, 5.0);
+  }
+}
+
+// An FRD log converted to FLU axes (s' = R_x(180°) s: y and z of the increments negated, the
+// inner encoder angle negated, the base then heading −90°, roll 0): the same fit, every lever-arm
+// component and b_z with the opposite sign (installation residuals left out: their convention
+// follows the axes too).
+TEST(PaperFit, FrdLogConvertedToFluAxesGivesTheSameFit) {
+  config::Scenario frd = z_down_start(90.0);
+  frd.sim.duration_s = 2500.0;
+  frd.prior.install = frd.sim.truth.install = models::InstallationAngles{};
+  config::Scenario flu = frd;
+  flu.sim.site.roll_rad = 0.0;
+  flu.sim.site.heading_rad = -90.0 * units::kDegToRad;
+  const auto convert = [](models::ImuSample x) {
+    x.dtheta.tail<2>() *= -1.0;
+    x.dvel.tail<2>() *= -1.0;
+    x.enc_z = -x.enc_z;
+    return x;
+  };
+  models::Simulator sim(frd.sim);
+  const models::ImuSample first = convert(sim.initial_sample());
+  nav::Navigator nav_frd(tools::initial_nav_state(frd, sim.initial_sample()), sim.initial_sample(), frd.prior,
+                         frd.nav.vertical);
+  nav::Navigator nav_flu(tools::initial_nav_state(flu, first), first, flu.prior, flu.nav.vertical);
+  filter::PaperFit fit_frd(filter::fit_options_for(frd.sim.site)), fit_flu(filter::fit_options_for(flu.sim.site));
+  filter::FitFeed feed_frd(frd.sim.site.position), feed_flu(flu.sim.site.position);
+  fit_frd.push(feed_frd.start(nav_frd, sim.initial_sample(), sim.initial_truth().v_n));
+  fit_flu.push(feed_flu.start(nav_flu, first, sim.initial_truth().v_n));
+  models::ImuSample sample;
+  models::TruthState truth;
+  while (sim.next(sample, truth)) {
+    nav_frd.push(sample);
+    nav_flu.push(convert(sample));
+    fit_frd.push(feed_frd.next(nav_frd, truth.v_n));
+    fit_flu.push(feed_flu.next(nav_flu, truth.v_n));
+  }
+  const FitResult a = fit_frd.solve(), b = fit_flu.solve();
+  ASSERT_TRUE(a.lever_valid && b.lever_valid);
+  EXPECT_TRUE(a.periods.front().z_down);
+  EXPECT_FALSE(b.periods.front().z_down);
+  std::printf("[measured] FRD log: b_z %+.2f ug, lever arms %+.3f %+.3f %+.3f %+.3f mm; as FLU: b_z %+.2f ug, %+.3f "
+              "%+.3f %+.3f %+.3f mm\n",
+              a.bias_z / units::kMicroGToMPerS2, a.lever[0] / units::kMmToM, a.lever[1] / units::kMmToM,
+              a.lever[2] / units::kMmToM, a.lever[3] / units::kMmToM, b.bias_z / units::kMicroGToMPerS2,
+              b.lever[0] / units::kMmToM, b.lever[1] / units::kMmToM, b.lever[2] / units::kMmToM,
+              b.lever[3] / units::kMmToM);
+  EXPECT_NEAR(a.bias_z, -b.bias_z, 0.5 * units::kMicroGToMPerS2);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.lever[i], -b.lever[i], 0.05 * units::kMmToM) << i;
+}
+
+// r_z·e_y from the vertical stages over 20 seeds of the shipped scenario: within 1 mm, and the
+// stated σ honest (|error| < 3σ in at least 19 of 20).
+TEST(PaperFit, LeverZYOverTwentySeeds) {
+  config::Scenario s = load_shipped("zhang2015");
+  constexpr int kSeeds = 20;
+  int inside = 0;
+  double sq = 0.0, sigma_sum = 0.0, worst = 0.0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    s.sim.seed = static_cast<std::uint64_t>(seed);
+    const Errors e = errors(run_fit(s), s);
+    sq += e.error[4] * e.error[4] / kSeeds;
+    sigma_sum += e.sigma[4] / kSeeds;
+    worst = std::max(worst, std::abs(e.error[4]));
+    inside += std::abs(e.error[4]) < 3.0 * e.sigma[4] ? 1 : 0;
+    EXPECT_LT(std::abs(e.error[4]), 1.0) << "seed " << seed;
+  }
+  std::printf("[measured] zhang2015 lever_z_y over %d seeds: RMS error %.3f mm, worst %.3f mm, mean sigma %.3f mm, "
+              "|error| < 3 sigma in %d/%d\n",
+              kSeeds, std::sqrt(sq), worst, sigma_sum, inside, kSeeds);
+  EXPECT_GE(inside, 19);
 }
 
 TEST(PaperFit, RejectsBadInput) {
