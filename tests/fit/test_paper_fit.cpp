@@ -139,8 +139,7 @@ TEST(PaperFit, IdealSensorsRecoverTheTruth) {
   const FitResult r = run_fit(s);
   const Errors e = report("ideal sensors, 1 h", r, s);
   EXPECT_LT(e.error.head<2>().cwiseAbs().maxCoeff(), 0.02);       // arcsec
-  for (int i : {2, 3, 5}) EXPECT_LT(std::abs(e.error[i]), 0.03);  // mm
-  EXPECT_LT(std::abs(e.error[4]), 0.15);                          // r_z·e_y: barely in the horizontal velocity
+  for (int i : {2, 3, 4, 5}) EXPECT_LT(std::abs(e.error[i]), 0.03);  // mm (r_z·e_y from the vertical stages)
   EXPECT_NEAR(r.bias_z / units::kMicroGToMPerS2, 50.0, 0.05);
   ASSERT_EQ(r.periods.size(), 6u);
   for (const auto& p : r.periods) {
