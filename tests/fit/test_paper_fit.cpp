@@ -219,8 +219,9 @@ TEST(PaperFit, BiasCalibratedWithZUpOrNot) {
 
 // Physics of the vertical stage (DESIGN.md §3.3): the z accelerometer at r_z = (0, r, 0) sees
 // e_z·(ω̇ × r_z + ω × (ω × r_z)) = ω̇_x r during a turn about X, so the free vertical velocity
-// error steps by r ∫ (C_s^n)_Uz ω̇_x dt across the turn (≈ 2|ω_x| r (1 − θ_a²/10) from rest to
-// rest on a level base, θ_a the angle of the acceleration ramp), while the horizontal channel
+// error steps by r ∫ (C_s^n)_Uz ω̇_x dt across the turn (≈ 2 ω_x c₀ r (1 − θ_a²/10) from rest to
+// rest on a level base, c₀ = (C_s^n)_Uz before the turn, ω_x the signed cruise rate, θ_a the
+// angle of the acceleration ramp), while the horizontal channel
 // sees r ∫ (C_s^n)_Nz ω̇_x dt, whose two edges cancel. Noise-free, against the simulator.
 TEST(PaperFit, VerticalStageOfTheZAccelerometerArmAlongY) {
   for (const double roll_deg : {0.0, 180.0}) {
