@@ -10,7 +10,9 @@
 #include <string>
 #include <system_error>
 
+#include "models/geodesy.hpp"
 #include "nav/navigator.hpp"
+#include "rotation/kinematics.hpp"
 
 namespace rins::tools {
 
@@ -31,12 +33,41 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
   };
   FitRun out;
   out.t0 = stream.sample().t;
+  // the IMU axes against the site attitude: at rest the specific force over the first second,
+  // taken to n with C_b^n(site) C_s^b(encoders), points up; an FRD log read as FLU points down
+  const Eigen::Matrix3d C_b_n = models::C_b_to_n(scenario.sim.site);
+  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
+  double elapsed = 0.0;
+  bool axes_checked = false;
+  const auto check_axes = [&] {
+    if (axes_checked || !(elapsed > 0.0)) return;
+    axes_checked = true;
+    const double f_up = f_sum.z() / elapsed;
+    if (f_up < 0.5 * options.g) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "fit: at rest the specific force over the first %.2f s points %s in the site's frame (f_U = %.3f "
+                    "m/s^2): the IMU axes disagree with the site attitude (an FRD log needs site roll_deg 180 and its "
+                    "heading, or its axes converted; docs/DESIGN.md 3.3)",
+                    elapsed, f_up < 0.0 ? "down" : "sideways", f_up);
+      throw InputError(msg);
+    }
+  };
   fit.push(feed.start(navigator, stream.sample(), v_true()));
   while (stream.next()) {
+    if (!axes_checked) {
+      if (stream.sample().t - out.t0 <= 1.0) {
+        f_sum += C_b_n * rotation::C_s_to_b(stream.sample().enc_x, stream.sample().enc_z) * stream.sample().dvel;
+        elapsed = stream.sample().t - out.t0;
+      } else {
+        check_axes();
+      }
+    }
     stream.guard([&] { navigator.push(stream.sample()); });
     fit.push(feed.next(navigator, v_true()));
     if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
   }
+  check_axes();
   out.t1 = stream.sample().t;
   out.result = fit.solve();
   out.wall_s = clock.seconds();

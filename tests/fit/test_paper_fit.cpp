@@ -367,6 +367,28 @@ TEST(PaperFit, FrdLogConvertedToFluAxesGivesTheSameFit) {
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.lever[i], -b.lever[i], 0.05 * units::kMmToM) << i;
 }
 
+// fit_source checks the IMU axes against the site attitude: an FRD (z-down) log read with a
+// level site is bad input, named as such, before any fitting.
+TEST(PaperFit, FitSourceRefusesAxesThatDisagreeWithTheSite) {
+  const config::Scenario frd = z_down_start(90.0);
+  config::Scenario level = frd;
+  level.sim.site.roll_rad = 0.0;
+  tools::SampleSource src;
+  src.simulation = frd.sim;
+  try {
+    (void)tools::fit_source(level, src, filter::fit_options_for(level.sim.site));
+    ADD_FAILURE() << "no error";
+  } catch (const tools::InputError& e) {
+    std::printf("[measured] %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("points down"), std::string::npos);
+  }
+  EXPECT_NO_THROW((void)tools::fit_source(frd, [&] {
+    tools::SampleSource short_src = src;
+    short_src.simulation.duration_s = 30.0;
+    return short_src;
+  }(), filter::fit_options_for(frd.sim.site)));
+}
+
 // r_z·e_y from the vertical stages over 20 seeds of the shipped scenario: within 1 mm, and the
 // stated σ honest (|error| < 3σ in at least 19 of 20).
 TEST(PaperFit, LeverZYOverTwentySeeds) {

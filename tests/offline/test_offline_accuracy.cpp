@@ -12,7 +12,7 @@
 // order them. So "smoother ≤ online" is tested as what it can mean here: the smoother is not
 // significantly worse — the paired mean of e_smoothed² − e_online² (in σ², over seeds and
 // components of a group) is below twice its standard error. "online ≤ paper fit" is a plain RMS
-// comparison (the fit is 2–6 times worse).
+// comparison (figures: docs/VALIDATION.md).
 
 #include <gtest/gtest.h>
 
