@@ -154,6 +154,14 @@ set_tests_properties(cli_calibrate_smoother_failed cli_failed_run_leaves_earlier
   cli_out_read_only PROPERTIES TIMEOUT 600)
 set_tests_properties(cli_out_read_only PROPERTIES SKIP_RETURN_CODE 77)
 
+# the mutation harness (issue 13, test 3): 988 scenario and 1200 log mutations through the commands;
+# no crash, and no non-finite number printed or written by a run that exits 0
+add_test(NAME cli_mutation_harness
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mutate_cli.py --rins $<TARGET_FILE:rins> --source ${PROJECT_SOURCE_DIR}
+          --work ${RINS_CLI_OUT}/mutate --jobs 2
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_mutation_harness PROPERTIES TIMEOUT 1800 LABELS long)
+
 # the table of exit codes in the help, from tools/exit_codes.hpp
 rins_cli_test(cli_help_exit_codes 0 "^  4  rins calibrate: the error model does not fit" --help)
 
