@@ -4,10 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <sstream>
 
+#include "filter/ekf.hpp"
+#include "tools/finite.hpp"
 #include "tools/log_io.hpp"
 
 namespace rins::tools {
@@ -118,9 +119,9 @@ std::string calibration_yaml(const models::ImuParameters& calibration, const std
 
 void write_calibration_yaml(const std::filesystem::path& path, const models::ImuParameters& calibration,
                             const std::string& comment) {
-  std::ofstream file(path);
-  file << calibration_yaml(calibration, comment);
-  if (!file) throw std::runtime_error("cannot write " + path.string());
+  const std::string shown = shown_path(path.string());
+  check_finite(calibration, shown);
+  write_yaml_file(path.string(), calibration_yaml(calibration, comment), shown);
 }
 
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& in, const ProgressFn& progress) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "tools/csv.hpp"
+#include "tools/finite.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -43,6 +44,13 @@ CLI::App* add_command(CLI::App& app, const std::string& name, const std::string&
 }
 
 void note(const std::string& message) { std::cerr << "rins: " << message << '\n'; }
+
+void commit_and_print(OutputFolder& out, const std::string& text, std::vector<std::string> verbatim) {
+  verbatim.push_back(out.dir().string());
+  check_printed_text(text, "the printed result", verbatim);
+  out.commit();
+  std::cout << text << std::flush;
+}
 
 void ScenarioOptions::add_to(CLI::App& app, bool overrides) {
   app.add_option("--config", config, "scenario YAML file (default: " + std::string(kDefaultScenario) + ")");
@@ -189,6 +197,8 @@ ExitCode exit_code_of(const std::exception_ptr& failure) {
     return kBadInput;
   } catch (const std::invalid_argument&) {  // a value the engine refuses (filter, simulator, scheme)
     return kBadInput;
+  } catch (const NumericalError&) {  // a computed value became non-finite or absurd (tools/finite.hpp)
+    return kInternal;
   } catch (...) {  // numerical and runtime failures: std::runtime_error and the rest
     return kInternal;
   }

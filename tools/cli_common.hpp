@@ -107,8 +107,16 @@ class Progress {
 /// A note on stderr: `rins: <message>`.
 void note(const std::string& message);
 
+/// The end of a command that writes an output folder: its printed result `text` is checked for a
+/// non-finite number (check_printed_text; occurrences of the folder's path and of `verbatim`,
+/// text the user gave such as a scenario name, are not looked into), then the folder is
+/// committed, then `text` goes to stdout. A refused result (NumericalError, exit 1) leaves the
+/// folder as it was.
+void commit_and_print(OutputFolder& out, const std::string& text, std::vector<std::string> verbatim = {});
+
 /// The exit status of a failure, as run_main maps it: 2 for bad input (InputError, ConfigError,
-/// std::invalid_argument), 1 for any other std::exception.
+/// std::invalid_argument), 1 for a numerical failure (NumericalError: a computed value became
+/// non-finite or absurd) and for any other std::exception.
 ExitCode exit_code_of(const std::exception_ptr& failure);
 
 /// Parses the command line and runs the chosen command, mapping exceptions to exit codes.

@@ -9,6 +9,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -187,16 +188,17 @@ Command add_allan(CLI::App& app) {
             for (int i = 0; i < 6; ++i)
               curves[i] =
                   filter::allan_deviation_phase(run.phase[i], run.tau0_s, {filter::AllanKind::Overlapping, opt->taus});
-            std::cout << "allan: " << run.samples << " samples, τ0 = " << run.tau0_s << " s ("
-                      << run.tau0_s * static_cast<double>(run.samples) << " s); overlapping Allan deviation at "
-                      << curves[0].size() << " τ from " << curves[0].front().tau_s << " to " << curves[0].back().tau_s
-                      << " s\n";
-            print_tables(std::cout, curves, scenario);
+            std::ostringstream text;
+            text << "allan: " << run.samples << " samples, τ0 = " << run.tau0_s << " s ("
+                 << run.tau0_s * static_cast<double>(run.samples) << " s); overlapping Allan deviation at "
+                 << curves[0].size() << " τ from " << curves[0].front().tau_s << " to " << curves[0].back().tau_s
+                 << " s\n";
+            print_tables(text, curves, scenario);
             write_csv(out.temp("allan.csv"), curves);
             const std::filesystem::path resolved = scenario ? write_resolved_beside(*scenario, out) : "";
-            out.commit();
-            std::cout << "  curves     " << out.final_path("allan.csv").string() << '\n';
-            if (scenario) std::cout << "  scenario   " << resolved.string() << '\n';
+            text << "  curves     " << out.final_path("allan.csv").string() << '\n';
+            if (scenario) text << "  scenario   " << resolved.string() << '\n';
+            commit_and_print(out, text.str());
           }};
 }
 

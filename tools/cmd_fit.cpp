@@ -3,11 +3,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <sstream>
 
 #include "filter/offline/paper_fit.hpp"
 #include "tools/commands.hpp"
@@ -60,14 +60,16 @@ void write_outputs(FitRun& run, const config::Scenario& scenario, OutputFolder& 
   }
   periods.close();
   run.final_path = dir.final_path("fit.csv");
-  std::ofstream file(dir.temp("fit.csv"));
-  file << "name,unit,estimate,sigma" << (run.have_truth ? ",truth" : "") << '\n';
+  std::vector<std::string> columns{"name", "unit", "estimate", "sigma"};
+  if (run.have_truth) columns.emplace_back("truth");
+  CsvWriter file(dir.temp("fit.csv").string(), columns);
   for (const filter::CalibrationRow& r : run.table) {
-    file << r.name << ',' << r.unit << ',' << format_double(r.estimate) << ',' << format_double(r.sigma);
-    if (r.truth) file << ',' << format_double(*r.truth);
-    file << '\n';
+    if (run.have_truth)
+      file.write_cells({r.name, r.unit, r.estimate, r.sigma, r.truth ? CsvCell(*r.truth) : CsvCell()});
+    else
+      file.write_cells({r.name, r.unit, r.estimate, r.sigma});
   }
-  if (!file) throw std::runtime_error("cannot write " + run.final_path.string());
+  file.close();
   run.resolved_path = write_resolved_beside(scenario, dir);
 }
 
@@ -173,8 +175,9 @@ Command add_fit(CLI::App& app) {
               run = fit_source(scenario, source, o, progress.callback());
             }
             write_outputs(run, scenario, out);
-            out.commit();
-            print(std::cout, run, o);
+            std::ostringstream text;
+            print(text, run, o);
+            commit_and_print(out, text.str());
           }};
 }
 

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <sstream>
 
 #include "tools/commands.hpp"
 #include "tools/log_io.hpp"
@@ -65,8 +66,9 @@ Command add_navigate(CLI::App& app) {
               Progress progress("navigate");
               s = navigate_log(scenario, in, out, progress.callback());
             }
-            out.commit();
-            print_summary(std::cout, s);
+            std::ostringstream text;
+            print_summary(text, s);
+            commit_and_print(out, text.str());
           }};
 }
 

@@ -1,6 +1,6 @@
 // rins run: simulate a scenario and navigate its log against the truth, in one go.
 
-#include <iostream>
+#include <sstream>
 
 #include "tools/commands.hpp"
 
@@ -17,7 +17,8 @@ Command add_run(CLI::App& app) {
           Progress progress("simulate");
           sim = simulate_to_files(scenario, out, progress.callback());
         }
-        print_summary(std::cout, sim);
+        std::ostringstream text;
+        print_summary(text, sim);
         NavigateInputs in;  // the log and truth just written, not yet committed
         in.log_path = out.temp("imu.csv").string();
         in.truth_path = out.temp("truth.csv").string();
@@ -27,8 +28,8 @@ Command add_run(CLI::App& app) {
           Progress progress("navigate");
           nav = navigate_log(scenario, in, out, progress.callback());
         }
-        out.commit();
-        print_summary(std::cout, nav);
+        print_summary(text, nav);
+        commit_and_print(out, text.str());
       });
 }
 

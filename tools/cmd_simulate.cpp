@@ -2,6 +2,7 @@
 
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "tools/commands.hpp"
 
@@ -24,8 +25,9 @@ Command add_simulate(CLI::App& app) {
           Progress progress("simulate");
           s = simulate_to_files(scenario, out, progress.callback());
         }
-        out.commit();
-        print_summary(std::cout, s);
+        std::ostringstream text;
+        print_summary(text, s);
+        commit_and_print(out, text.str());
       });
 }
 

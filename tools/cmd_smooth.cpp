@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 
 #include "tools/commands.hpp"
 #include "tools/offline.hpp"
@@ -113,8 +114,9 @@ Command add_smooth(CLI::App& app) {
               run = smooth_source(scenario, source, opt->smooth, progress.callback());
             }
             write_outputs(run, scenario, out);
-            out.commit();
-            print(std::cout, run, opt->smooth, opt->out);
+            std::ostringstream text;
+            print(text, run, opt->smooth, opt->out);
+            commit_and_print(out, text.str());
           }};
 }
 

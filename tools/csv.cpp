@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <system_error>
 
+#include "tools/finite.hpp"
+
 namespace rins::tools {
 namespace {
 
@@ -176,7 +178,7 @@ void CsvReader::check_time(double t) {
 // CsvWriter
 
 CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& columns)
-    : path_(std::move(path)), buffer_(kBufferBytes), num_columns_(columns.size()) {
+    : path_(std::move(path)), buffer_(kBufferBytes), num_columns_(columns.size()), columns_(columns) {
   file_ = std::fopen(path_.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
   std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
@@ -193,11 +195,24 @@ CsvWriter::~CsvWriter() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void CsvWriter::write_row(std::span<const double> values) {
-  if (values.size() != num_columns_)
-    throw std::logic_error(path_ + ": row of " + std::to_string(values.size()) + " values for " +
-                           std::to_string(num_columns_) + " columns");
+void CsvWriter::check_size(std::size_t n) const {
+  if (n != num_columns_)
+    throw std::logic_error(path_ + ": row of " + std::to_string(n) + " values for " + std::to_string(num_columns_) +
+                           " columns");
   if (file_ == nullptr) throw std::logic_error(path_ + ": write after close");
+}
+
+void CsvWriter::refuse(std::size_t column, double value, const std::string& row_label) const {
+  const char* what = std::isnan(value) ? "nan" : value > 0 ? "inf" : "-inf";
+  throw NumericalError(shown_path(path_) + ": column '" + columns_[column] + "' would be " + what + " in row " +
+                       std::to_string(rows_ + 1) + row_label + ": a non-finite number is never written");
+}
+
+void CsvWriter::write_row(std::span<const double> values) {
+  check_size(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i]))
+      refuse(i, values[i], i == 0 ? "" : " (" + columns_[0] + " = " + format_double(values[0]) + ")");
   char line[32 * 64];
   char* p = line;
   char* const end = line + sizeof line;
@@ -211,6 +226,37 @@ void CsvWriter::write_row(std::span<const double> values) {
   }
   *p++ = '\n';
   std::fwrite(line, 1, static_cast<std::size_t>(p - line), file_);
+  ++rows_;
+}
+
+void CsvWriter::write_cells(std::span<const CsvCell> cells) {
+  check_size(cells.size());
+  const auto label = [&]() -> std::string {
+    const CsvCell& c = cells[0];
+    if (c.kind == CsvCell::Kind::Number) return " (" + columns_[0] + " = " + format_double(c.number) + ")";
+    if (c.kind == CsvCell::Kind::Text) return " (" + columns_[0] + " = " + std::string(c.text) + ")";
+    return "";
+  };
+  std::string line;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const CsvCell& c = cells[i];
+    if (i > 0) line += ',';
+    if (c.kind == CsvCell::Kind::Number) {
+      if (!std::isfinite(c.number)) refuse(i, c.number, i == 0 ? "" : label());
+      line += format_double(c.number);
+    } else if (c.kind == CsvCell::Kind::Text) {
+      if (c.text.find_first_of(",\"\r\n") == std::string_view::npos) {
+        line += c.text;
+      } else {  // RFC 4180: quoted, quotes doubled
+        line += '"';
+        for (const char ch : c.text) line += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+        line += '"';
+      }
+    }
+  }
+  line += '\n';
+  std::fwrite(line.data(), 1, line.size(), file_);
+  ++rows_;
 }
 
 void CsvWriter::close() {

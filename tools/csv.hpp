@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -28,6 +29,16 @@ class InputError : public std::runtime_error {
 class LogError : public InputError {
  public:
   using InputError::InputError;
+};
+
+/// A number that the computation made non-finite or physically absurd, where a result was
+/// expected (tools/finite.hpp): the inputs passed their checks (those of the readers and of the
+/// scenario, whose failures are InputError), what failed is the computation with them. The
+/// command line exits with status 1 on it; the message says what became non-finite, where (a
+/// file and column, or a time and a log line) and what to look at.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct CsvReaderOptions {
@@ -94,7 +105,22 @@ class CsvReader {
   double nominal_dt_ = 0.0;
 };
 
-/// Buffered CSV writer of numbers in shortest round-trip form.
+/// One cell of a row of CsvWriter::write_cells: a number, a text (in double quotes, quotes
+/// doubled, if it has a comma, a quote or a line break) or nothing (an empty cell: no value).
+struct CsvCell {
+  enum class Kind { Number, Text, Empty } kind = Kind::Empty;
+  double number = 0.0;
+  std::string_view text;
+  CsvCell() = default;
+  CsvCell(double v) : kind(Kind::Number), number(v) {}  // NOLINT: implicit, for brace lists
+  CsvCell(std::string_view t) : kind(Kind::Text), text(t) {}  // NOLINT
+  CsvCell(const char* t) : kind(Kind::Text), text(t) {}  // NOLINT
+  CsvCell(const std::string& t) : kind(Kind::Text), text(t) {}  // NOLINT
+};
+
+/// Buffered CSV writer of numbers in shortest round-trip form. It never writes a non-finite
+/// number (issue 13: no silent garbage): write_row and write_cells throw NumericalError naming
+/// the file, the column and the row (by its first cell: the time, mostly) instead.
 class CsvWriter {
  public:
   /// Creates (truncates) the file and writes the header. Throws std::runtime_error naming it.
@@ -103,8 +129,14 @@ class CsvWriter {
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
 
-  /// One row; values.size() must equal the number of columns (std::logic_error).
+  /// One row; values.size() must equal the number of columns (std::logic_error). Throws
+  /// NumericalError, writing nothing of the row, if a value is NaN or infinite.
   void write_row(std::span<const double> values);
+  /// One row of numbers, texts and empty cells; as write_row otherwise.
+  void write_cells(std::span<const CsvCell> cells);
+  void write_cells(std::initializer_list<CsvCell> cells) {
+    write_cells(std::span<const CsvCell>(cells.begin(), cells.size()));
+  }
   /// Flush and close; throws std::runtime_error if anything failed to reach the file.
   void close();
 
@@ -112,10 +144,15 @@ class CsvWriter {
   std::size_t num_columns() const { return num_columns_; }
 
  private:
+  [[noreturn]] void refuse(std::size_t column, double value, const std::string& row_label) const;
+  void check_size(std::size_t n) const;
+
   std::string path_;
   std::FILE* file_ = nullptr;
   std::vector<char> buffer_;
   std::size_t num_columns_ = 0;
+  std::vector<std::string> columns_;
+  std::size_t rows_ = 0;
 };
 
 /// Shortest decimal text that reads back to exactly `v` (std::to_chars).

@@ -8,7 +8,8 @@ namespace rins::tools::cli {
 
 enum ExitCode : int {
   kOk = 0,               ///< the command did what it was asked
-  kInternal = 1,         ///< a runtime failure that is not the input's fault: a solver, the optimizer, a write
+  kInternal = 1,         ///< a runtime failure that is not a bad input: a solver, the optimizer, a write, a
+                         ///< computed value that became non-finite or absurd (NumericalError)
   kBadInput = 2,         ///< bad usage or bad input: the command line, an option value, a scenario or log file
   kInconsistent = 3,     ///< rins consistency: a gated check of the filter is outside its bounds
   kModelDoesNotFit = 4,  ///< rins calibrate: the filter's error model does not fit the data (outputs written)
@@ -22,7 +23,7 @@ struct ExitCodeMeaning {
 
 inline constexpr ExitCodeMeaning kExitCodes[] = {
     {kOk, "ok"},
-    {kInternal, "internal failure (a solver, the optimizer, a write; not the input's fault)"},
+    {kInternal, "internal or numerical failure (a solver, the optimizer, a write, a result that became non-finite; not a bad input)"},
     {kBadInput, "bad usage or bad input (an option value, a scenario or log file)"},
     {kInconsistent, "rins consistency: the filter is inconsistent"},
     {kModelDoesNotFit, "rins calibrate: the error model does not fit the data (every output still written)"},

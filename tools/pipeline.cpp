@@ -10,6 +10,7 @@
 #include "nav/initial_state.hpp"
 #include "nav/navigator.hpp"
 #include "rotation/kinematics.hpp"
+#include "tools/finite.hpp"
 #include "tools/log_io.hpp"
 
 namespace rins::tools {
@@ -19,7 +20,8 @@ double WallClock::seconds() const {
 }
 
 std::filesystem::path write_resolved_beside(const config::Scenario& scenario, OutputFolder& out) {
-  config::write_resolved(scenario, out.temp(kResolvedScenarioFile).string());
+  write_yaml_file(out.temp(kResolvedScenarioFile).string(), config::to_yaml(scenario),
+                  out.final_path(kResolvedScenarioFile).string());
   return out.final_path(kResolvedScenarioFile);
 }
 
@@ -71,7 +73,7 @@ nav::NavState initial_nav_state(const config::Scenario& scenario, const models::
 struct SampleStream::Files {
   ImuLogReader log;
   std::optional<TruthReader> truth;
-  std::string location() const { return log.csv().path() + ":" + std::to_string(log.csv().line()); }
+  std::string location() const { return shown_path(log.csv().path()) + ":" + std::to_string(log.csv().line()); }
 };
 
 SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_truth()) {

@@ -154,6 +154,8 @@ set_tests_properties(cli_calibrate_smoother_failed cli_failed_run_leaves_earlier
   cli_out_read_only PROPERTIES TIMEOUT 600)
 set_tests_properties(cli_out_read_only PROPERTIES SKIP_RETURN_CODE 77)
 
+# no silent garbage (issue 13): the output edge refuses non-finite numbers
+rins_add_test(test_finite test_finite.cpp)
 # the mutation harness (issue 13, test 3): 988 scenario and 1200 log mutations through the commands;
 # no crash, and no non-finite number printed or written by a run that exits 0
 add_test(NAME cli_mutation_harness
