@@ -84,6 +84,27 @@ class StatesWriter {
   std::uint64_t k_ = 0;  // index of the next row due on the grid t0 + k·period
 };
 
+/// Ends the run (NumericalError at the current sample) when the filter lost its numerical health
+/// with this sample: a covariance check failed (an entry not finite or a variance not > 0: P is
+/// no longer positive definite), or the estimate or the navigation solution is not finite (or
+/// the solution has diverged, tools/finite.hpp). The embedded engine keeps running and counts
+/// such failures (FilterStats::health_failures); a calibration run stops at the first one, since
+/// nothing after it can be trusted.
+void check_filter_health(const filter::CalibrationFilter& f, filter::PushStatus status, const SampleStream& stream) {
+  const char* who = "calibration filter";
+  if (status == filter::PushStatus::CovarianceUnhealthy)
+    stream.fail_numerical(who, f.health_message() + ": the covariance is no longer positive definite; look at the "
+                               "filter's initial_sigma and noise values in the scenario and at this sample");
+  check_navigation(f.nav_state(), stream, who);
+  const filter::Estimate e = f.estimate();
+  if (!e.error_state.allFinite()) stream.fail_numerical(who, "the error state is not finite");
+  try {
+    check_finite(e.calibration, "the calibration estimate");
+  } catch (const NumericalError& x) {
+    stream.fail_numerical(who, x.what());
+  }
+}
+
 /// The stages of the work and their share of the progress bar.
 ProgressFn stage(const ProgressFn& progress, double begin, double end) {
   if (!progress) return {};
@@ -166,8 +187,13 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   }
 
   const nav::NavState initial = initial_nav_state(scenario, stream.sample());
+  check_navigation(initial, stream, "calibration filter: the initial navigation state (nav.initial)");
   filter::CalibrationFilter f(scenario.filter, initial, stream.sample(), scenario.prior,
                               scenario.sim.site.position);
+  // (a variance that underflows to 0 is a state known exactly: the first propagation adds noise)
+  if (!filter::check_health<filter::DefaultLayout::kSize>(f.covariance()).finite)
+    stream.fail_numerical("calibration filter: the initial covariance (filter.initial_sigma)",
+                          "an entry is not finite (a sigma whose square overflows)");
   out.t0 = stream.sample().t;
   out.states_path = folder.final_path("states.csv");
   StatesWriter states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior);
@@ -176,8 +202,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
   const ProgressFn filter_progress = stage(progress, 0.0, f_end);
   while (stream.next()) {
-    if (const filter::PushStatus st = f.push(stream.sample()); !filter::consumed(st))
-      stream.fail(f.refusal_message(st, stream.sample()));
+    const filter::PushStatus st = f.push(stream.sample());
+    if (!filter::consumed(st)) stream.fail(f.refusal_message(st, stream.sample()));
+    check_filter_health(f, st, stream);
     save();
     states.offer(f, truth_now(), stream.truth());
     if (filter_progress && stream.count() % kProgressEvery == 0) filter_progress(stream.fraction());
@@ -196,6 +223,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   out.health_message = f.health_message();
   out.table = filter::calibration_table(out.estimate, f.covariance(), scenario.prior,
                                         out.have_truth ? std::optional(*truth_now()) : std::nullopt);
+  check_table(out.table, "calibration filter: the calibration table at t = " + format_double(out.t1) + " s");
 
   out.calibration_path = folder.final_path("calibration.yaml");
   write_calibration_yaml(folder.temp("calibration.yaml"), out.estimate.calibration,

@@ -186,9 +186,6 @@ Command add_calibrate(CLI::App& app) {
             std::ostringstream text;
             print_summary(text, s);
             commit_and_print(out, text.str());  // the online files, also when an offline stage failed
-            if (s.stats.health_failures > 0)
-              note("warning: " + std::to_string(s.stats.health_failures) +
-                   " covariance health failures; the last: " + s.health_message);
             for (const StageFailure& f : s.failures) {
               note(f.stage + " failed: " + f.message + "; the online result above stands");
               if (*status == kOk) *status = exit_code_of(f.error);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -194,23 +193,28 @@ void print_table(std::ostream& os, const filter::ConsistencyResult& r, const fil
      << fixed(100 * r.final_confidence, 0) << " % bounds and the time-mean ANEES inside the per-epoch bounds\n";
 }
 
+/// A figure of summary.csv: empty where the runs gave none (NaN: no epoch to average).
+CsvCell figure(double v) { return std::isnan(v) ? CsvCell() : CsvCell(v); }
+
 /// DIR/summary.csv: the table's numbers.
 void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, const filter::NeesSeries& other,
                    OutputFolder& dir) {
-  std::ofstream s(dir.temp("summary.csv"));
-  s << "check,dof,mean,lower,upper,inside,below,above,mean_other,test,last,last_lower,last_upper\n";
+  CsvWriter s(dir.temp("summary.csv").string(),
+              {"check", "dof", "mean", "lower", "upper", "inside", "below", "above", "mean_other", "test", "last",
+               "last_lower", "last_upper"});
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    s << filter::nees_check_name(c) << ',' << filter::nees_check_dof(c) << ',' << ns.mean[ci] << ','
-      << r.nees_bounds[ci].lower << ',' << r.nees_bounds[ci].upper << ',' << ns.inside[ci] << ',' << ns.below[ci]
-      << ',' << ns.above[ci] << ',' << other.mean[ci] << ',' << filter::nees_test_name(r.test[ci]) << ','
-      << ns.last[ci] << ',' << r.last_bounds[ci].lower << ',' << r.last_bounds[ci].upper << '\n';
+    s.write_cells({filter::nees_check_name(c), static_cast<double>(filter::nees_check_dof(c)), figure(ns.mean[ci]),
+                   r.nees_bounds[ci].lower, r.nees_bounds[ci].upper, figure(ns.inside[ci]), figure(ns.below[ci]),
+                   figure(ns.above[ci]), figure(other.mean[ci]), filter::nees_test_name(r.test[ci]),
+                   figure(ns.last[ci]), r.last_bounds[ci].lower, r.last_bounds[ci].upper});
   }
-  s << "nis,3," << r.nis_mean << ',' << r.nis_bounds.lower << ',' << r.nis_bounds.upper << ',' << r.nis_inside << ','
-    << r.nis_below << ',' << r.nis_above << ",,epochs,,,\n"
-    << "whiteness,," << r.mean_rho1 << ',' << -r.whiteness_bound << ',' << r.whiteness_bound << ','
-    << r.whiteness_inside << ",,,,,,,\n";
-  if (!s) throw std::runtime_error(dir.temp("summary.csv").string() + ": cannot write");
+  s.write_cells({"nis", 3.0, figure(r.nis_mean), r.nis_bounds.lower, r.nis_bounds.upper, figure(r.nis_inside),
+                 figure(r.nis_below), figure(r.nis_above), CsvCell(), "epochs", CsvCell(), CsvCell(), CsvCell()});
+  s.write_cells({"whiteness", CsvCell(), figure(r.mean_rho1), -r.whiteness_bound, r.whiteness_bound,
+                 figure(r.whiteness_inside), CsvCell(), CsvCell(), CsvCell(), CsvCell(), CsvCell(), CsvCell(),
+                 CsvCell()});
+  s.close();
 }
 
 /// The Monte Carlo runs of the scenario with the filter as the options change it.
@@ -237,12 +241,17 @@ ExitCode run(const Options& opt) {
   const std::filesystem::path& dir = folder.dir();
   write_resolved_beside(scenario, folder);
   const filter::ConsistencyResult r = run_monte_carlo(setup, mc);
+  if (r.health_failures > 0)
+    throw NumericalError("consistency: " + std::to_string(r.health_failures) +
+                         " covariance health failures in the runs (a covariance entry not finite or a variance not > "
+                         "0): the filter's covariance is no longer positive definite, so NEES and NIS mean nothing; "
+                         "look at the filter's initial_sigma and noise values and at --noise-scale");
   write_csv(r, folder);
 
   const bool prior = opt.nees_at == "prior";
   const filter::NeesSeries& ns = r.at(prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior);
   const filter::NeesSeries& other = r.at(prior ? filter::NeesAt::Posterior : filter::NeesAt::Prior);
-  std::ostream& os = std::cout;
+  std::ostringstream os;
   os << "consistency of " << scenario.name << ": " << r.runs << " runs x " << fixed(scenario.sim.duration_s, 0)
      << " s (seeds " << mc.first_seed << ".." << mc.first_seed + static_cast<std::uint64_t>(r.runs) - 1
      << "), filter noise x" << opt.noise_scale << ", ZUPT sigma " << fixed(1e3 * setup.filter.zupt_sigma_m_s, 4)
@@ -254,15 +263,15 @@ ExitCode run(const Options& opt) {
   os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
      << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
   write_summary(r, ns, other, folder);
-  folder.commit();
   if (gate.failed.empty()) {
     os << "consistent: every gated check passes its test\n";
-    return kOk;
+  } else {
+    std::string list;
+    for (const auto& f : gate.failed) list += (list.empty() ? "" : ", ") + f;
+    os << "INCONSISTENT: " << list << '\n';
   }
-  std::string list;
-  for (const auto& f : gate.failed) list += (list.empty() ? "" : ", ") + f;
-  os << "INCONSISTENT: " << list << '\n';
-  return kInconsistent;
+  commit_and_print(folder, os.str(), {scenario.name});
+  return gate.failed.empty() ? kOk : kInconsistent;
 }
 
 }  // namespace

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -71,11 +71,17 @@ Command add_observability(CLI::App& app) {
               if (opt->duration_s) s.sim.duration_s = *opt->duration_s;
               names.push_back(s.name);
               results.push_back(filter::analyze_observability({s.sim, s.prior, s.filter}));
+              if (results.back().health_failures > 0)
+                throw NumericalError("observability of " + p.string() + ": " +
+                                     std::to_string(results.back().health_failures) +
+                                     " covariance health failures (a covariance entry not finite or a variance not "
+                                     "> 0): the covariance analysis means nothing; look at the filter's "
+                                     "initial_sigma and noise values in the scenario");
             }
             const auto csv_path = folder.final_path("observability.csv");
-            std::ofstream csv(folder.temp("observability.csv"));
-            csv << "scheme,state,unit,sigma0,sigma_T,ratio,eta,class\n";
-            std::ostream& os = std::cout;
+            CsvWriter csv(folder.temp("observability.csv").string(),
+                          {"scheme", "state", "unit", "sigma0", "sigma_T", "ratio", "eta", "class"});
+            std::ostringstream os;
             os << "observability by covariance analysis over " << fmt(results.front().duration_s, "%.0f")
                << " s: sigma_T (report unit), sigma_T/sigma0, class (observable < " << filter::kObservableRatio
                << " <= weak <= " << filter::kUnobservableRatio << " < unobservable)\n";
@@ -92,8 +98,8 @@ Command add_observability(CLI::App& app) {
                 const filter::StateObservability& st = results[j].states[si];
                 os << "  " << pad(fmt(k * st.sigma_T, "%.3g"), 9) << pad(fmt(st.ratio(), "%.3f"), 7) << "  "
                    << pad(filter::to_string(st.klass()), kCol - 20, true);
-                csv << names[j] << ',' << st.name << ',' << unit << ',' << k * st.sigma0 << ',' << k * st.sigma_T << ','
-                    << st.ratio() << ',' << st.eta() << ',' << filter::to_string(st.klass()) << '\n';
+                csv.write_cells({names[j], st.name, unit, k * st.sigma0, k * st.sigma_T, st.ratio(), st.eta(),
+                                 filter::to_string(st.klass())});
               }
               os << '\n';
             }
@@ -104,17 +110,15 @@ Command add_observability(CLI::App& app) {
                    << std::string(kCol - 11, ' ');
               os << '\n';
             }
-            for (std::size_t j = 0; j < results.size(); ++j)
-              csv << names[j] << ",corr_dbeta_ax_accel_x,,,," << results[j].corr_dbeta_ax_accel_x << ",,\n"
-                  << names[j] << ",corr_dbeta_ay_accel_y,,,," << results[j].corr_dbeta_ay_accel_y << ",,\n";
+            for (std::size_t j = 0; j < results.size(); ++j) {
+              csv.write_cells({names[j], "corr_dbeta_ax_accel_x", CsvCell(), CsvCell(), CsvCell(),
+                               results[j].corr_dbeta_ax_accel_x, CsvCell(), CsvCell()});
+              csv.write_cells({names[j], "corr_dbeta_ay_accel_y", CsvCell(), CsvCell(), CsvCell(),
+                               results[j].corr_dbeta_ay_accel_y, CsvCell(), CsvCell()});
+            }
             csv.close();
-            if (!csv) throw std::runtime_error(folder.temp("observability.csv").string() + ": cannot write");
-            folder.commit();
             os << "  " << csv_path.string() << '\n';
-            for (std::size_t j = 0; j < results.size(); ++j)
-              if (results[j].health_failures > 0)
-                note("warning: " + names[j] + ": " + std::to_string(results[j].health_failures) +
-                     " covariance health failures");
+            commit_and_print(folder, os.str(), names);
           }};
 }
 

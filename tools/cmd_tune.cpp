@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -13,6 +12,7 @@
 #include "filter/analysis/tuning.hpp"
 #include "models/earth.hpp"
 #include "tools/commands.hpp"
+#include "tools/finite.hpp"
 #include "models/units.hpp"
 
 namespace rins::tools::cli {
@@ -191,21 +191,27 @@ Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
 }
 
 /// The search, with its trace in DIR/tune_trace.csv, one row per filter run, in the units of the keys.
+/// A filter run that failed (its covariance turned unhealthy or its likelihood is not finite)
+/// has no log-likelihood: its cells in the trace are empty.
+CsvCell likelihood_cell(double v) { return std::isfinite(v) ? CsvCell(v) : CsvCell(); }
+
 filter::TuneResult search(const Problem& pb, const filter::TuneOptions& o, OutputFolder& out) {
-  std::ofstream trace(out.temp("tune_trace.csv"));
-  trace << "evaluation,stage";
-  for (const TuneParam p : o.params) trace << ',' << unit(p).key;
-  trace << ",log_likelihood,objective\n";
+  std::vector<std::string> columns{"evaluation", "stage"};
+  for (const TuneParam p : o.params) columns.emplace_back(unit(p).key);
+  columns.insert(columns.end(), {"log_likelihood", "objective"});
+  CsvWriter trace(out.temp("tune_trace.csv").string(), columns);
   const int expected = o.max_evals + (o.hessian ? 2 * static_cast<int>(o.params.size() * o.params.size()) : 0);
   Progress progress("tune");
+  std::vector<CsvCell> row;
   const filter::TuneResult r = filter::tune(pb.run, pb.start, o, [&](const filter::TuneEvaluation& e) {
-    trace << e.index << ',' << e.stage;
-    for (std::size_t i = 0; i < e.values.size(); ++i) trace << ',' << format_double(e.values[i] / unit(o.params[i]).si);
-    trace << ',' << format_double(e.log_likelihood) << ',' << format_double(e.objective) << '\n';
+    row.assign({static_cast<double>(e.index), std::string_view(e.stage)});
+    for (std::size_t i = 0; i < e.values.size(); ++i) row.emplace_back(e.values[i] / unit(o.params[i]).si);
+    row.push_back(likelihood_cell(e.log_likelihood));
+    row.push_back(likelihood_cell(e.objective));
+    trace.write_cells(row);
     progress.update(std::min(1.0, e.index / static_cast<double>(expected)));
   });
   trace.close();
-  if (!trace) throw std::runtime_error(out.temp("tune_trace.csv").string() + ": cannot write the trace");
   return r;
 }
 
@@ -215,7 +221,7 @@ std::filesystem::path write_tuned(const config::Scenario& scenario, const filter
   config::Scenario tuned = scenario;
   tuned.filter = r.config;
   tuned.description = "tuned by rins tune (" + std::to_string(r.evaluations) + " evaluations); " + scenario.description;
-  config::write_resolved(tuned, out.temp("tuned.yaml").string());
+  write_yaml_file(out.temp("tuned.yaml").string(), config::to_yaml(tuned), out.final_path("tuned.yaml").string());
   return out.final_path("tuned.yaml");
 }
 
@@ -274,10 +280,18 @@ void run(const Options& opt) {
   note("tuning " + std::to_string(o.params.size()) + " parameters over " + std::to_string(pb.run.samples.size()) +
        " samples (" + fmt(pb.run.samples.back().t - pb.run.first.t, "%.1f") + " s), ZUPT gate off");
   const filter::TuneResult r = search(pb, o, folder);
+  for (std::size_t i = 0; i < r.params.size(); ++i)
+    if (!std::isfinite(r.values[i]) || !(r.values[i] > 0.0))
+      throw NumericalError("tune: the tuned " + std::string(unit(r.params[i]).key) + " is " + fmt(r.values[i]) +
+                           ", not a number > 0");
+  if (!std::isfinite(r.log_likelihood) || !std::isfinite(r.objective))
+    throw NumericalError("tune: the filter fails at the tuned values (log-likelihood " + fmt(r.log_likelihood) +
+                         "): its covariance turned unhealthy or its likelihood is not finite");
   const std::filesystem::path tuned_path = write_tuned(pb.scenario, r, folder);
-  folder.commit();
   const double wall = clock.seconds();
-  print(std::cout, opt, pb, o, r, wall, out, tuned_path);
+  std::ostringstream text;
+  print(text, opt, pb, o, r, wall, out, tuned_path);
+  commit_and_print(folder, text.str(), {pb.source.log_path});
 }
 
 }  // namespace

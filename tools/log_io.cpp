@@ -7,6 +7,7 @@
 #include "nav/alignment.hpp"
 #include "rotation/encoder.hpp"
 #include "models/units.hpp"
+#include "tools/finite.hpp"
 
 namespace rins::tools {
 namespace {
@@ -176,7 +177,38 @@ bool TruthReader::next(models::TruthState& x) {
   x.gimbal.theta_z = r[12];
   x.gyro_bias_s = get3(r + 13);
   x.accel_bias_s = get3(r + 16);
+  check_plausible(x);
   return true;
+}
+
+void TruthReader::check_plausible(const models::TruthState& x) const {
+  const auto fail = [&](std::size_t column, const std::string& why) {
+    csv_.fail("column '" + std::string(kTruthColumns[column]) + "': " + why);
+  };
+  const double norm = std::sqrt(x.q_s_n.coeffs().squaredNorm());
+  if (!(std::abs(norm - 1.0) <= kTruthQuaternionTolerance))
+    fail(1, "q = (q_w, q_x, q_y, q_z) is not a unit quaternion (|q| = " + format_double(norm) + ")");
+  if (!(std::abs(row_[8]) <= 90.0)) fail(8, "latitude " + format_double(row_[8]) + " deg is not within +-90 deg");
+  if (!(std::abs(x.position.height_m) <= kTruthMaxHeightM))
+    fail(10, "height " + format_double(x.position.height_m) + " m is beyond the plausible +-" +
+                 format_double(kTruthMaxHeightM) + " m");
+  if (const double speed = x.v_n.norm(); !(speed <= kMaxSpeedAtRestMs))
+    fail(5, "speed " + format_double(speed) + " m/s is beyond the " + format_double(kMaxSpeedAtRestMs) +
+                " m/s a base at rest can reach");
+  const CsvReaderOptions& options = csv_.options();
+  const double max_rate = options.max_rate_deg_s * units::kDegToRad;
+  const double max_force = options.max_specific_force_g * units::kStandardGravity;
+  for (int i = 0; i < 3; ++i) {
+    if (max_rate > 0.0 && std::abs(x.gyro_bias_s[i]) > max_rate)
+      fail(13 + static_cast<std::size_t>(i), "gyro drift " + format_double(x.gyro_bias_s[i] * units::kRadToDeg) +
+                                                 " deg/s is beyond the plausible " +
+                                                 format_double(options.max_rate_deg_s) + " deg/s (--max-rate-deg-s)");
+    if (max_force > 0.0 && std::abs(x.accel_bias_s[i]) > max_force)
+      fail(16 + static_cast<std::size_t>(i),
+           "accelerometer bias " + format_double(x.accel_bias_s[i] / units::kStandardGravity) +
+               " g is beyond the plausible " + format_double(options.max_specific_force_g) +
+               " g (--max-specific-force-g)");
+  }
 }
 
 std::vector<models::TruthState> read_truth(const std::string& path, CsvReaderOptions options) {

@@ -82,14 +82,24 @@ void write_imu_log(const std::string& path, std::span<const models::ImuSample> s
 
 // ---- truth ----------------------------------------------------------------------------------
 
+/// |q| of a truth row may differ from 1 by this much (the rows of another program, rounded).
+inline constexpr double kTruthQuaternionTolerance = 1e-3;
+/// The height of a truth row within ± this, m: a base on or near the Earth's surface.
+inline constexpr double kTruthMaxHeightM = 1e6;
+
 class TruthReader {
  public:
   explicit TruthReader(const std::string& path, CsvReaderOptions options = {});
-  /// Next truth state (gimbal rates and accelerations are not stored: zero). Throws LogError.
+  /// Next truth state (gimbal rates and accelerations are not stored: zero). Throws LogError,
+  /// also for a physically implausible row, naming the column: q not a unit quaternion (within
+  /// kTruthQuaternionTolerance), |latitude| > 90°, |height| > kTruthMaxHeightM, a speed beyond
+  /// kMaxSpeedAtRestMs (tools/finite.hpp), a gyro drift or accelerometer bias beyond the IMU log's
+  /// plausibility limits (CsvReaderOptions::max_rate_deg_s, max_specific_force_g; 0 = off).
   bool next(models::TruthState& truth);
   const CsvReader& csv() const { return csv_; }
 
  private:
+  void check_plausible(const models::TruthState& truth) const;
   CsvReader csv_;
   std::vector<double> row_;
 };

@@ -7,8 +7,24 @@
 #include <optional>
 
 #include "nav/navigator.hpp"
+#include "tools/finite.hpp"
 
 namespace rins::tools {
+namespace {
+
+/// The smoother's result is finite: its calibration, σ and covariance at the last epoch, and the
+/// size of every iteration's correction; else NumericalError naming the first that is not.
+void check_smoothing(const filter::IteratedSmoothing& r) {
+  for (std::size_t i = 0; i < r.correction_norms.size(); ++i)
+    if (!std::isfinite(r.correction_norms[i]))
+      throw NumericalError("smoother: the correction of iteration " + std::to_string(i + 1) +
+                           " is not finite (the linearized problem is degenerate for this run)");
+  check_finite(r.calibration_end, "smoother: the smoothed calibration");
+  if (!r.sigma_end.allFinite() || !r.cal_covariance_end.allFinite())
+    throw NumericalError("smoother: the covariance of the smoothed calibration is not finite");
+}
+
+}  // namespace
 
 FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
                   const ProgressFn& progress) {
@@ -30,6 +46,7 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
   fit.push(feed.start(navigator, stream.sample(), v_true()));
   while (stream.next()) {
     stream.guard([&] { navigator.push(stream.sample()); });
+    check_navigation(navigator.state(), stream, "paper fit: navigation with the prior");
     fit.push(feed.next(navigator, v_true()));
     if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
   }
@@ -42,6 +59,7 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
     truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth, std::nullopt,
                                      bias_sum / static_cast<double>(stream.count())};
   out.table = filter::fit_table(out.result, scenario.prior, truth);
+  check_table(out.table, "paper fit");
   if (progress) progress(1.0);
   return out;
 }
@@ -74,6 +92,7 @@ SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& so
   };
   out.result = filter::iterated_smooth(scenario.filter, start, replay, options.iterations, options.kind,
                                        options.method);
+  check_smoothing(out.result);
   out.wall_s = clock.seconds();
   out.have_truth = source.has_truth() && last_truth.has_value();
   std::optional<filter::CalibrationTruth> truth;
@@ -88,8 +107,17 @@ SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& so
   filter::Matrix P = filter::Matrix::Zero();
   P.bottomRightCorner<filter::DefaultLayout::kCal, filter::DefaultLayout::kCal>() = out.result.cal_covariance_end;
   out.table = filter::calibration_table(e, P, scenario.prior, truth);
+  check_table(out.table, "smoother");
   if (progress) progress(1.0);
   return out;
+}
+
+void check_table(const std::vector<filter::CalibrationRow>& table, const std::string& what) {
+  for (const filter::CalibrationRow& r : table)
+    for (const auto& [name, v] : {std::pair{"estimate", r.estimate}, std::pair{"sigma", r.sigma},
+                                  std::pair{"truth", r.truth.value_or(0.0)}})
+      if (!std::isfinite(v))
+        throw NumericalError(what + ": the " + name + " of " + r.name + " is " + (std::isnan(v) ? "nan" : "infinite"));
 }
 
 double peak_rss_bytes() {

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "config/scenario.hpp"
@@ -51,6 +52,10 @@ struct SmoothRun : OfflineRun {
 /// cannot use (e.g. a random walk on a constant).
 SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
                         const ProgressFn& progress = {});
+
+/// Every estimate, σ and truth of a calibration table finite; else NumericalError "<what>: the
+/// <row> <estimate|sigma|truth> is <value>".
+void check_table(const std::vector<filter::CalibrationRow>& table, const std::string& what);
 
 /// Peak resident memory of this process so far (bytes; 0 where unknown).
 double peak_rss_bytes();

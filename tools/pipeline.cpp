@@ -41,18 +41,23 @@ SimulateSummary simulate_to_files(const config::Scenario& scenario, OutputFolder
   out.truth_path = folder.final_path("truth.csv");
   ImuLogWriter imu(folder.temp("imu.csv").string());
   TruthWriter truth(folder.temp("truth.csv").string());
-  imu.write(sim.initial_sample());
-  truth.write(sim.initial_truth());
-  models::ImuSample sample;
-  models::TruthState state;
   double t_end = sim.initial_sample().t;
-  while (sim.next(sample, state)) {
-    imu.write(sample);
-    truth.write(state);
-    t_end = sample.t;
-    ++out.samples;
-    if (progress && out.samples % kProgressEvery == 0)
-      progress(static_cast<double>(out.samples) / static_cast<double>(sim.num_samples()));
+  try {
+    imu.write(sim.initial_sample());
+    truth.write(sim.initial_truth());
+    models::ImuSample sample;
+    models::TruthState state;
+    while (sim.next(sample, state)) {
+      imu.write(sample);
+      truth.write(state);
+      t_end = sample.t;
+      ++out.samples;
+      if (progress && out.samples % kProgressEvery == 0)
+        progress(static_cast<double>(out.samples) / static_cast<double>(sim.num_samples()));
+    }
+  } catch (const NumericalError& e) {
+    throw NumericalError("simulation of scenario '" + scenario.name + "': " + e.what() +
+                         " (the simulator cannot compute this scenario: look at its values)");
   }
   imu.close();
   truth.close();
@@ -95,6 +100,11 @@ bool SampleStream::next() {
   if (sim_) {
     if (!sim_->next(sample_, truth_)) return false;
     ++count_;
+    if (!sample_.dtheta.allFinite() || !sample_.dvel.allFinite() || !std::isfinite(sample_.enc_x) ||
+        !std::isfinite(sample_.enc_z))
+      fail_numerical("simulation of the scenario",
+                     "the simulated IMU sample is not finite (the simulator cannot compute this scenario: look at its "
+                     "values)");
     return true;
   }
   Files& f = *files_;
@@ -128,11 +138,24 @@ void SampleStream::fail(const std::string& reason) const {
   throw std::runtime_error("simulation, t = " + format_double(sample_.t) + " s: " + reason);
 }
 
+std::string SampleStream::where() const { return files_ ? files_->location() : "the simulation"; }
+
+void SampleStream::fail_numerical(const std::string& who, const std::string& problem) const {
+  throw NumericalError(who + " at t = " + format_double(sample_.t) + " s: " + problem +
+                       (files_ ? " (the last sample: " + where() + "; it and the rows before it passed the log checks)"
+                               : " (the scenario simulated on the fly)"));
+}
+
+void check_navigation(const nav::NavState& x, const SampleStream& stream, const std::string& who) {
+  if (const std::string problem = nav_state_problem(x); !problem.empty()) stream.fail_numerical(who, problem);
+}
+
 // ---- navigation ------------------------------------------------------------------------------
 
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& folder,
                                 const std::string& name, const ProgressFn& progress) {
+  const std::string who = "navigation (" + name + ")";
   const WallClock clock;
   SampleStream stream(source);  // bad input at the start is reported before anything is written
   NavigateSummary out;
@@ -146,6 +169,7 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
   for (bool first = true; first || stream.next(); first = false) {
     if (!first) stream.guard([&] { navigator.push(stream.sample()); });
     const nav::NavState& x = navigator.state();
+    check_navigation(x, stream, who);
     writer.write(x, stream.truth());
     ++out.rows;
     out.max_horizontal_speed_m_s = std::max(out.max_horizontal_speed_m_s, std::hypot(x.v_n.x(), x.v_n.y()));

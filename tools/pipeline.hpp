@@ -79,6 +79,11 @@ class SampleStream {
   double fraction() const;
   /// Throws for the current sample: LogError at its log line, or (simulated) std::runtime_error.
   [[noreturn]] void fail(const std::string& reason) const;
+  /// Where the current sample is: "<log>:<line>" or "the simulation".
+  std::string where() const;
+  /// Throws NumericalError "<who> at t = <t> s: <problem> (the last sample: <where()>; ...)": the
+  /// computation over the samples so far failed at the current one, which passed its checks.
+  [[noreturn]] void fail_numerical(const std::string& who, const std::string& problem) const;
   /// Runs `step` on the current sample, turning its std::invalid_argument into fail().
   template <class F>
   void guard(F&& step) const {
@@ -122,10 +127,16 @@ struct NavigateSummary {
   std::filesystem::path nav_path, resolved_path;
 };
 
+/// Throws NumericalError (SampleStream::fail_numerical) if the navigation state `x` after the
+/// current sample of `stream` is not finite or its speed beyond kMaxSpeedAtRestMs
+/// (tools/finite.hpp): `who` names the computation ("navigation with the prior calibration").
+void check_navigation(const nav::NavState& x, const SampleStream& stream, const std::string& who);
+
 /// Free-inertial navigation of a log with the scenario's prior calibration and nav settings;
 /// writes nav.csv (with the error columns when a truth is given; its rows must have the log's
 /// times exactly) and the resolved scenario into `out` (committed by the caller; inputs.out_dir
-/// is not used). Throws LogError on bad input.
+/// is not used). Throws LogError on bad input, NumericalError when the solution diverges
+/// (check_navigation) or its errors against the truth are not finite.
 NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& inputs, OutputFolder& out,
                              const ProgressFn& progress = {});
 /// The same into inputs.out_dir, committed at the end.

@@ -154,8 +154,23 @@ set_tests_properties(cli_calibrate_smoother_failed cli_failed_run_leaves_earlier
   cli_out_read_only PROPERTIES TIMEOUT 600)
 set_tests_properties(cli_out_read_only PROPERTIES SKIP_RETURN_CODE 77)
 
-# no silent garbage (issue 13): the output edge refuses non-finite numbers
+# no silent garbage (issue 13): the output edge refuses non-finite numbers (test_finite); logs that
+# pass every reader check but make the navigation diverge or the filter's covariance overflow end
+# the run with exit 1, a message naming the time and the log line, and an earlier result intact
 rins_add_test(test_finite test_finite.cpp)
+add_test(NAME cli_numerical_failures
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_numerical.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/numerical
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_numerical_failures PROPERTIES TIMEOUT 600)
+# covariance health failures in the Monte Carlo runs (process noise scaled by 1e300: P overflows)
+rins_cli_test(cli_consistency_unhealthy 1 "rins: error: consistency: [0-9]+ covariance health failures in the runs"
+  consistency --noise-scale 1e300 --runs 2 --duration-s 20 --skip-s 5 --threads 1 --out ${RINS_CLI_OUT}/consistency_unhealthy)
+# a truth file whose row is not a rotation: bad input, not NaN errors in nav.csv
+file(READ ${RINS_CLI_DATA}/truth_mismatch.csv RINS_TRUTH_OK)
+string(REPLACE "\n0.05,1,0,0,0," "\n0.05,0,0,0,0," RINS_TRUTH_ZERO_Q "${RINS_TRUTH_OK}")
+file(WRITE ${RINS_CLI_OUT}/truth_zero_q.csv "${RINS_TRUTH_ZERO_Q}")
+rins_cli_test(cli_truth_not_a_rotation 2 "rins: error: .*truth_zero_q\\.csv:3: column 'q_w': q = \\(q_w, q_x, q_y, q_z\\) is not a unit quaternion \\(\\|q\\| = 0\\)"
+  navigate --log ${RINS_CLI_DATA}/good_short.csv --truth ${RINS_CLI_OUT}/truth_zero_q.csv --out ${RINS_CLI_OUT}/cli_truth_zero_q)
 # the mutation harness (issue 13, test 3): 988 scenario and 1200 log mutations through the commands;
 # no crash, and no non-finite number printed or written by a run that exits 0
 add_test(NAME cli_mutation_harness
