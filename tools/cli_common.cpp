@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <stdexcept>
 
 #include "tools/csv.hpp"
@@ -221,6 +222,8 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
       }
     std::cout << app.help();
     return report("no command given", kBadInput);
+  } catch (const std::bad_alloc&) {  // say it in words (a scenario too large for the machine, mostly)
+    return report("out of memory (std::bad_alloc): the run needs more memory than this machine gives it", kInternal);
   } catch (const std::exception& e) {  // bad input 2, the rest 1 (exit_code_of)
     return report(e.what(), exit_code_of(std::current_exception()));
   }

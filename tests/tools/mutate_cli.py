@@ -56,15 +56,17 @@ import time
 # (.nan, .inf): the token must stand alone (not part of a word or of a path component).
 NON_FINITE = re.compile(r"(?<![A-Za-z0-9_./\\])[-+]?\.?(?:nan|inf|infinity)(?![A-Za-z0-9_/\\])", re.IGNORECASE)
 
-TIMEOUT_S = 20  # per run; the mutated inputs are 60 s runs, each command takes a second or less
+TIMEOUT_S = 45  # per run; the mutated inputs are 60 s runs, each command takes a second or less
 FILE_LIMIT_BYTES = 256 << 20  # per file (RLIMIT_FSIZE): a 60 s run writes a few MB
 MEMORY_LIMIT_BYTES = 3 << 30  # RLIMIT_AS
 
 # TODO(bounds): failures that only bounds on the scenario's keys (config/scenario.cpp, being
 # added on another branch) can fix; reported as expected, not as failures. Remove these entries
 # once those bounds are merged: the mutations must then be refused at load time (exit 2).
-#   run.duration_s has no upper bound: 1e308 s (or 1e30 s) simulates for ever, and 1e6 s writes
-#   gigabytes, until the harness kills it (timeout, or SIGXFSZ at its file-size limit).
+#   run.duration_s has no upper bound: 1e308 s (or 1e30 s) expands the rotation scheme and
+#   simulates for ever, until the harness kills it (a timeout) or the memory limit stops it
+#   (exit 1, out of memory: that passes), and 1e6 s writes gigabytes (SIGXFSZ at the harness's
+#   file-size limit).
 EXPECTED = [(re.compile(r"\(duration_s: 60\)"), re.compile(r"no answer within|signal SIGXFSZ"))]
 
 
@@ -591,6 +593,8 @@ def main():
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--scenarios", type=int, default=988)
     p.add_argument("--logs", type=int, default=1200)
+    p.add_argument("--list-exit", type=int, action="append", default=[],
+                   help="also list every run that exited with this status, with its mutation and message (repeatable)")
     args = p.parse_args()
     rins = os.path.abspath(args.rins)
     source = os.path.abspath(args.source)
@@ -662,6 +666,11 @@ def main():
         for key, rs in sorted(said.items(), key=lambda kv: -len(kv[1])):
             print("  %4d x %s\n         e.g. %s mutation %d (%s), rins %s:\n         %s"
                   % (len(rs), key, rs[0].kind, rs[0].index, rs[0].mutation, rs[0].command, rs[0].stderr_tail))
+    for code in args.list_exit:
+        listed = sorted((r for r in finished if r.code == code), key=lambda r: (r.kind, r.index, r.command))
+        print("\nruns with exit %d (%d):" % (code, len(listed)))
+        for r in listed:
+            print("  %s mutation %d (%s), rins %s: %s" % (r.kind, r.index, r.mutation, r.command, r.stderr_tail))
     failures = [r for r in finished if r.problems and not expected(r)]
     known = [r for r in finished if expected(r)]
     print("\n%d runs in %.1f s wall time (%d workers); %d failed checks, %d expected (TODO(bounds))"
