@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <stdexcept>
 
 #include "tools/csv.hpp"
+#include "tools/finite.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -44,6 +46,13 @@ CLI::App* add_command(CLI::App& app, const std::string& name, const std::string&
 }
 
 void note(const std::string& message) { std::cerr << "rins: " << message << '\n'; }
+
+void commit_and_print(OutputFolder& out, const std::string& text, std::vector<std::string> verbatim) {
+  verbatim.push_back(out.dir().string());
+  check_printed_text(text, "the printed result", verbatim);
+  out.commit();
+  std::cout << text << std::flush;
+}
 
 void ScenarioOptions::add_to(CLI::App& app, bool overrides) {
   app.add_option("--config", config, "scenario YAML file (default: " + std::string(kDefaultScenario) + ")");
@@ -211,6 +220,8 @@ ExitCode exit_code_of(const std::exception_ptr& failure) {
     return kBadInput;
   } catch (const std::invalid_argument&) {  // a value the engine refuses (filter, simulator, scheme)
     return kBadInput;
+  } catch (const NumericalError&) {  // a computed value became non-finite or absurd (tools/finite.hpp)
+    return kInternal;
   } catch (...) {  // numerical and runtime failures: std::runtime_error and the rest
     return kInternal;
   }
@@ -233,6 +244,8 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
       }
     std::cout << app.help();
     return report("no command given", kBadInput);
+  } catch (const std::bad_alloc&) {  // say it in words (a scenario too large for the machine, mostly)
+    return report("out of memory (std::bad_alloc): the run needs more memory than this machine gives it", kInternal);
   } catch (const std::exception& e) {  // bad input 2, the rest 1 (exit_code_of)
     return report(e.what(), exit_code_of(std::current_exception()));
   }
