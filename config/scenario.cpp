@@ -555,10 +555,16 @@ Scenario load_scenario(const std::string& path) {
     throw ConfigError(path + ": cannot read the scenario file: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open the scenario file: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
+  std::string text;
+  std::array<char, 64 * 1024> chunk{};
+  while (in.read(chunk.data(), chunk.size()) || in.gcount() > 0) {
+    text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxScenarioBytes)
+      throw ConfigError(path + ": the scenario file is larger than " + std::to_string(kMaxScenarioBytes) +
+                        " bytes (not a rins scenario?)");
+  }
   if (in.bad()) throw ConfigError(path + ": cannot read the scenario file");
-  Scenario s = parse_scenario(text.str(), path);
+  Scenario s = parse_scenario(text, path);
   s.source_path = path;
   return s;
 }

@@ -4,6 +4,7 @@
 // The YAML keys carry their units (`rate_deg_s`, `gyro_arw_deg_per_sqrt_h`, ...); see
 // config/README.md for every key, its unit and default.
 
+#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -41,6 +42,11 @@ struct Scenario {
   NavConfig nav;
   filter::FilterConfig filter;    ///< the online calibration filter (section `filter`)
 };
+
+/// The largest scenario file load_scenario accepts, in bytes: a larger file (or an endless one
+/// such as a device) is refused with a ConfigError naming it, read no further than one chunk
+/// beyond this size.
+inline constexpr std::size_t kMaxScenarioBytes = 16 * 1024 * 1024;
 
 /// Load and validate a scenario file. Throws ConfigError.
 Scenario load_scenario(const std::string& path);

@@ -62,9 +62,9 @@ CsvReader::CsvReader(std::string path, std::span<const std::string_view> require
     throw std::invalid_argument("--max-rate-deg-s must be a number >= 0 (0: no check)");
   if (!(std::isfinite(options_.max_specific_force_g) && options_.max_specific_force_g >= 0.0))
     throw std::invalid_argument("--max-specific-force-g must be a number >= 0 (0: no check)");
-  in_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-  in_.open(path_, std::ios::binary);
-  if (!in_) throw LogError(path_ + ": cannot open: " + std::strerror(errno));
+  file_.reset(std::fopen(path_.c_str(), "rb"));
+  if (!file_) throw LogError(path_ + ": cannot open: " + std::strerror(errno));
+  std::setvbuf(file_.get(), nullptr, _IONBF, 0);  // fread straight into buffer_
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path_, ec);
   if (ec) file_size_ = 0;
@@ -78,14 +78,42 @@ void CsvReader::fail_at(std::size_t line, std::string_view reason) const {
 }
 
 bool CsvReader::read_line(std::string& out) {
-  if (!std::getline(in_, out)) {
-    if (in_.bad()) fail_at(line_ + 1, "read error");
-    return false;
+  out.clear();
+  bool line_end = false;
+  while (!line_end && (buffer_pos_ < buffer_end_ || fill_buffer())) {
+    const char* begin = buffer_.data() + buffer_pos_;
+    const std::size_t available = buffer_end_ - buffer_pos_;
+    const auto* newline = static_cast<const char*>(std::memchr(begin, '\n', available));
+    const std::size_t n = newline != nullptr ? static_cast<std::size_t>(newline - begin) : available;
+    if (n > kMaxCsvLineBytes - out.size())
+      fail_at(line_ + 1, "line longer than " + std::to_string(kMaxCsvLineBytes) + " bytes (not a rins CSV log?)");
+    out.append(begin, n);
+    buffer_pos_ += n;
+    if (newline != nullptr) {
+      ++buffer_pos_;
+      line_end = true;
+    }
   }
+  if (!line_end && out.empty()) return false;
   ++line_;
-  bytes_read_ += out.size() + 1;
+  bytes_read_ += out.size() + (line_end ? 1 : 0);
   if (!out.empty() && out.back() == '\r') out.pop_back();
   return true;
+}
+
+bool CsvReader::fill_buffer() {
+  if (end_of_file_) return false;
+  const std::size_t n = std::fread(buffer_.data(), 1, buffer_.size(), file_.get());
+  if (n < buffer_.size()) {
+    if (std::ferror(file_.get()) != 0) {
+      const int error = errno;
+      fail_at(line_ + 1, std::string("read error: ") + std::strerror(error));
+    }
+    end_of_file_ = true;
+  }
+  buffer_pos_ = 0;
+  buffer_end_ = n;
+  return n > 0;
 }
 
 void CsvReader::read_header(std::span<const std::string_view> required, bool allow_extra) {

@@ -1,13 +1,14 @@
 #pragma once
 // Plain numeric CSV files, the way every rins log is stored (docs/DESIGN.md §5): one header line of
 // column names, then rows of numbers, time `t` (s) in the first column, strictly increasing.
-// The reader streams (one row in memory) and rejects bad input with `<file>:<line>: <reason>`;
-// it never skips a row. The writer buffers and prints shortest round-trip decimals, so a value
+// The reader streams (one row in memory, at most kMaxCsvLineBytes long) and rejects bad input
+// with `<file>:<line>: <reason>`; it never skips a row. The writer buffers and prints shortest round-trip decimals, so a value
 // read back is bit-identical to the value written.
 
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,12 @@ class LogError : public InputError {
   using InputError::InputError;
 };
 
+/// The longest line a reader accepts, in bytes before its LF (the CR of a CRLF counts). A longer
+/// line is refused with LogError `<file>:<line>: line longer than N bytes (not a rins CSV log?)`
+/// as soon as that many bytes have come without a line end: a file without line ends (a binary
+/// file, a log of another program) is never read into memory whole.
+inline constexpr std::size_t kMaxCsvLineBytes = 64 * 1024;
+
 struct CsvReaderOptions {
   /// A time interval longer than this many times the nominal interval (the first interval of
   /// the file) is a time jump (lost samples) and rejected. 0 switches the check off.
@@ -48,7 +55,10 @@ struct CsvReaderOptions {
 /// - every row: as many fields as header columns, no empty field, every field a finite number
 ///   in full (std::from_chars, nothing after the number; spaces around a field are allowed);
 /// - time (column 0): strictly increasing and without jumps (CsvReaderOptions);
-/// - no blank line between rows (blank lines at the end of the file are allowed).
+/// - no blank line between rows (blank lines at the end of the file are allowed);
+/// - no line longer than kMaxCsvLineBytes.
+/// Lines end in LF or CRLF (the last one may have no line end); a UTF-8 byte order mark before
+/// the header is skipped. The file is read in chunks of a fixed buffer.
 class CsvReader {
  public:
   /// Opens the file and reads the header. Throws LogError.
@@ -75,14 +85,20 @@ class CsvReader {
 
  private:
   bool read_line(std::string& out);
+  bool fill_buffer();
   void read_header(std::span<const std::string_view> required, bool allow_extra);
   void parse_row(std::string_view text, std::vector<double>& values) const;
   void check_time(double t);
 
   std::string path_;
   CsvReaderOptions options_;
-  std::ifstream in_;
-  std::vector<char> buffer_;
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
+  std::unique_ptr<std::FILE, FileCloser> file_;
+  std::vector<char> buffer_;                     // bytes read from the file;
+  std::size_t buffer_pos_ = 0, buffer_end_ = 0;  // those not yet consumed: [pos, end)
+  bool end_of_file_ = false;
   std::vector<std::string> columns_;
   std::size_t num_required_ = 0;
   std::size_t line_ = 0;

@@ -1,5 +1,6 @@
 # tests/tools: log I/O unit tests and command-line tests of the `rins` binary.
 rins_add_test(test_log_io test_log_io.cpp)
+rins_add_test(test_input_limits test_input_limits.cpp)
 
 # rins_cli_test(<name> <exit code> <regex> <args...>): run `rins <args...>`, expect that exit code
 # and output (stdout + stderr) matching the regex.
