@@ -17,6 +17,23 @@ option(RINS_BUILD_TESTS "Build the test suite" ON)
 option(RINS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(RINS_BUILD_PYTHON "Build the Python bindings into build/python (needs pybind11-dev, python3-dev)" ON)
 
+# Sanitizers for every target of the build, tests included (README "Sanitizers and fuzzing"):
+# e.g. -DRINS_SANITIZE=address,undefined. A finding stops the program (no recovery).
+set(RINS_SANITIZE "" CACHE STRING "Sanitizers for every target: a -fsanitize= list, e.g. address,undefined (empty: none)")
+if(RINS_SANITIZE)
+  add_compile_options(-fsanitize=${RINS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${RINS_SANITIZE})
+endif()
+# The fuzz targets of tests/fuzz, linked with libFuzzer (clang only; tests/fuzz/run_fuzz.sh
+# configures such a build tree): every target gets libFuzzer's coverage instrumentation.
+option(RINS_FUZZ "Build the fuzz targets of tests/fuzz with libFuzzer (clang)" OFF)
+if(RINS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RINS_FUZZ=ON needs clang++ (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(GNUInstallDirs)
 set(RINS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rins)
 # Our own warnings, PRIVATE to every target of the project (never pushed onto an embedder).
@@ -77,6 +94,9 @@ function(rins_add_library name)
   endif()
   target_link_libraries(rins_${name} PUBLIC ${A_PUBLIC} PRIVATE ${A_PRIVATE})
   target_compile_options(rins_${name} PRIVATE ${RINS_WARNINGS})
+  if(RINS_SANITIZE)  # a sanitized library needs the sanitizer runtime in whatever links it
+    target_link_options(rins_${name} INTERFACE -fsanitize=${RINS_SANITIZE})
+  endif()
   if(A_NOINSTALL)
   elseif(A_CORE)
     install(TARGETS rins_${name} EXPORT rinsCoreTargets)
@@ -123,6 +143,8 @@ install(FILES ${PROJECT_BINARY_DIR}/rinsConfig.cmake ${PROJECT_BINARY_DIR}/rinsC
 if(RINS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(RINS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(RINS_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)

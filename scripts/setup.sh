@@ -24,6 +24,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake libeigen3-dev libgeographiclib-dev libsuitesparse-dev libyaml-cpp-dev
   libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy)
+# The test suite's short fuzzing campaign (tests/fuzz, test fuzz_short) needs clang and libFuzzer.
+if [[ $mode == test ]]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -48,6 +48,7 @@ add_subdirectory(allan)
 add_subdirectory(consistency)
 add_subdirectory(tune)
 add_subdirectory(layering)
+add_subdirectory(fuzz)
 
 # The installed package: a host program (tests/embed, its own CMake project) built against a
 # clean `cmake --install` prefix; its link line holds the real-time core only.

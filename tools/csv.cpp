@@ -57,7 +57,7 @@ std::string format_double(double v) {
 
 CsvReader::CsvReader(std::string path, std::span<const std::string_view> required, bool allow_extra,
                      CsvReaderOptions options)
-    : path_(std::move(path)), options_(options), buffer_(kBufferBytes) {
+    : path_(std::move(path)), options_(options) {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
   if (!(std::isfinite(options_.max_rate_deg_s) && options_.max_rate_deg_s >= 0.0))
@@ -70,6 +70,9 @@ CsvReader::CsvReader(std::string path, std::span<const std::string_view> require
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path_, ec);
   if (ec) file_size_ = 0;
+  // a small file gets a small buffer (one byte more than the file: its end is found in one read)
+  buffer_size_ = file_size_ > 0 && file_size_ < kBufferBytes ? static_cast<std::size_t>(file_size_) + 1 : kBufferBytes;
+  buffer_ = std::make_unique_for_overwrite<char[]>(buffer_size_);
   read_header(required, allow_extra);
 }
 
@@ -83,7 +86,7 @@ bool CsvReader::read_line(std::string& out) {
   out.clear();
   bool line_end = false;
   while (!line_end && (buffer_pos_ < buffer_end_ || fill_buffer())) {
-    const char* begin = buffer_.data() + buffer_pos_;
+    const char* begin = buffer_.get() + buffer_pos_;
     const std::size_t available = buffer_end_ - buffer_pos_;
     const auto* newline = static_cast<const char*>(std::memchr(begin, '\n', available));
     const std::size_t n = newline != nullptr ? static_cast<std::size_t>(newline - begin) : available;
@@ -105,8 +108,8 @@ bool CsvReader::read_line(std::string& out) {
 
 bool CsvReader::fill_buffer() {
   if (end_of_file_) return false;
-  const std::size_t n = std::fread(buffer_.data(), 1, buffer_.size(), file_.get());
-  if (n < buffer_.size()) {
+  const std::size_t n = std::fread(buffer_.get(), 1, buffer_size_, file_.get());
+  if (n < buffer_size_) {
     if (std::ferror(file_.get()) != 0) {
       const int error = errno;
       fail_at(line_ + 1, std::string("read error: ") + std::strerror(error));

@@ -68,7 +68,7 @@ struct CsvReaderOptions {
 /// - no blank line between rows (blank lines at the end of the file are allowed);
 /// - no line longer than kMaxCsvLineBytes.
 /// Lines end in LF or CRLF (the last one may have no line end); a UTF-8 byte order mark before
-/// the header is skipped. The file is read in chunks of a fixed buffer.
+/// the header is skipped. The file is read in chunks of a buffer of at most 1 MiB.
 class CsvReader {
  public:
   /// Opens the file and reads the header. Throws LogError.
@@ -106,7 +106,8 @@ class CsvReader {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
   std::unique_ptr<std::FILE, FileCloser> file_;
-  std::vector<char> buffer_;                     // bytes read from the file;
+  std::unique_ptr<char[]> buffer_;               // bytes read from the file (not zeroed),
+  std::size_t buffer_size_ = 0;                  // 1 MiB or the file's size + 1 if smaller;
   std::size_t buffer_pos_ = 0, buffer_end_ = 0;  // those not yet consumed: [pos, end)
   bool end_of_file_ = false;
   std::vector<std::string> columns_;

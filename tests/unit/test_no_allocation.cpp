@@ -18,6 +18,27 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define RINS_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RINS_ASAN 1
+#endif
+#endif
+
+#ifdef RINS_ASAN
+// AddressSanitizer owns malloc (-DRINS_SANITIZE=address): count through its allocation hook,
+// which sees every malloc, calloc, realloc, aligned allocation and operator new of the process.
+// (declared here: GCC does not install <sanitizer/allocator_interface.h>)
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+namespace {
+void count_allocation(const volatile void*, std::size_t) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+[[maybe_unused]] const int g_hook_installed = __sanitizer_install_malloc_and_free_hooks(count_allocation, nullptr);
+}  // namespace
+#else
 // glibc's own entry points, which the interposed functions below forward to.
 extern "C" {
 void* __libc_malloc(std::size_t);
@@ -47,6 +68,8 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
   return *out ? 0 : 12;  // ENOMEM
 }
 }
+
+#endif
 
 namespace rins::test {
 namespace {

@@ -47,6 +47,18 @@ if(RINS_BUILD_TESTS)
     WORKING_DIRECTORY ${RINS_PYTHON_TESTS})
   set(env PYTHONPATH=${RINS_PYTHON_DIR} RINS_CLI=$<TARGET_FILE:rins> RINS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     RINS_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/test_out)
+  if(RINS_SANITIZE MATCHES "address")
+    # The module carries AddressSanitizer; the interpreter does not, so it must load the runtime
+    # first. Python's own allocations at exit are not ours: no leak check there.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      set(asan_runtime libasan.so)
+    else()
+      set(asan_runtime libclang_rt.asan-${CMAKE_SYSTEM_PROCESSOR}.so)
+    endif()
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=${asan_runtime}
+      OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND env LD_PRELOAD=${asan_runtime} ASAN_OPTIONS=detect_leaks=0)
+  endif()
   # The comparisons with the CLI run the CLI as well; each takes seconds.
   set_tests_properties(python_import python_bindings python_smooth_vs_cli python_calibrate_vs_cli PROPERTIES
     ENVIRONMENT "${env}" LABELS quick TIMEOUT 600)
