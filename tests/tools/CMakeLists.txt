@@ -170,9 +170,13 @@ add_test(NAME cli_numerical_failures
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_numerical.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/numerical
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_numerical_failures PROPERTIES TIMEOUT 600)
-# covariance health failures in the Monte Carlo runs (process noise scaled by 1e300: P overflows)
-rins_cli_test(cli_consistency_unhealthy 1 "rins: error: consistency: [0-9]+ covariance health failures in the runs"
+# process noise scaled by 1e300 (P overflowed: covariance health failures, exit 3 with a table of
+# dashes before) is refused by the option's bound; within [1e-6, 1e6] the runs stay healthy and the
+# check says inconsistent (exit 3)
+rins_cli_test(cli_consistency_unhealthy 2 "rins: error: --noise-scale: must lie in \\[1e-06, 1e\\+06\\], got 1e300"
   consistency --noise-scale 1e300 --runs 2 --duration-s 20 --skip-s 5 --threads 1 --out ${RINS_CLI_OUT}/consistency_unhealthy)
+rins_cli_test(cli_consistency_noise_scale_bound_healthy 3 "INCONSISTENT: state"
+  consistency --noise-scale 1e6 --runs 2 --duration-s 20 --skip-s 5 --threads 1 --out ${RINS_CLI_OUT}/consistency_1e6)
 # a truth file whose row is not a rotation: bad input, not NaN errors in nav.csv
 file(READ ${RINS_CLI_DATA}/truth_mismatch.csv RINS_TRUTH_OK)
 string(REPLACE "\n0.05,1,0,0,0," "\n0.05,0,0,0,0," RINS_TRUTH_ZERO_Q "${RINS_TRUTH_OK}")
