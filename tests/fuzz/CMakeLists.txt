@@ -5,13 +5,15 @@
 # Each defines LLVMFuzzerTestOneInput. In a normal build it is linked with replay_main.cpp and
 # its seed corpus (corpus/<target>/) is a quick test, fuzz_replay_<target>. With -DRINS_FUZZ=ON
 # (clang; run_fuzz.sh configures such a tree) it is linked with libFuzzer instead, against a
-# small library of the two log reader sources, so that only what the targets need is built.
+# small library of the log reader sources (and finite.cpp, for the path shown in errors), so
+# that only what the targets need is built.
 set(RINS_FUZZ_TARGETS imu_log truth scenario)
 
 if(RINS_FUZZ)
-  add_library(rins_fuzz_log_io STATIC ${PROJECT_SOURCE_DIR}/tools/csv.cpp ${PROJECT_SOURCE_DIR}/tools/log_io.cpp)
+  add_library(rins_fuzz_log_io STATIC ${PROJECT_SOURCE_DIR}/tools/csv.cpp ${PROJECT_SOURCE_DIR}/tools/log_io.cpp
+    ${PROJECT_SOURCE_DIR}/tools/finite.cpp)
   target_include_directories(rins_fuzz_log_io PUBLIC ${RINS_STAGE}/tools_lib)
-  target_link_libraries(rins_fuzz_log_io PUBLIC rins_simulator rins_nav rins_models rins_rotation)
+  target_link_libraries(rins_fuzz_log_io PUBLIC rins_simulator rins_nav rins_models rins_rotation rins_config)
   target_compile_options(rins_fuzz_log_io PRIVATE ${RINS_WARNINGS})
   set(RINS_FUZZ_LOG_LIB rins_fuzz_log_io)
 else()
