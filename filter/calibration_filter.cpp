@@ -16,8 +16,6 @@
 
 namespace rins::filter {
 
-using L = DefaultLayout;
-
 void validate(const FilterConfig& c) {
   auto need = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("filter: ") + what);
@@ -31,6 +29,7 @@ void validate(const FilterConfig& c) {
   const InitialSigma& s = c.initial;
   need((s.attitude.array() > 0).all() && (s.velocity.array() > 0).all() && (s.position.array() > 0).all() &&
            (s.gyro_bias.array() > 0).all() && (s.accel_bias.array() > 0).all() && pos(s.dbeta) && pos(s.lever_arm) &&
+           pos(s.install_angle) && pos(s.gyro_scale) &&
            s.attitude.allFinite() && s.velocity.allFinite() && s.position.allFinite() && s.gyro_bias.allFinite() &&
            s.accel_bias.allFinite(),
        "initial sigmas must be finite and > 0");
@@ -43,60 +42,61 @@ void validate(const FilterConfig& c) {
   need(pos(c.vertical_loop_period_s), "vertical_loop_period_s must be > 0");
 }
 
-Matrix initial_covariance(const FilterConfig& cfg) {
-  Vector sd;
+namespace {
+/// σ of calibration state `s` at the start, and the density of its random walk.
+double initial_sigma(const InitialSigma& i, const CalState& s) {
+  switch (s.q) {
+    case Quantity::GyroBias: return i.gyro_bias[s.i];
+    case Quantity::AccelBias: return i.accel_bias[s.i];
+    case Quantity::InstallAngle: return s.i < 2 ? i.dbeta : i.install_angle;
+    case Quantity::LeverArm: return i.lever_arm;
+    case Quantity::GyroScale: return i.gyro_scale;
+  }
+  return 0.0;
+}
+double noise_density(const ProcessNoise& n, const CalState& s) {
+  switch (s.q) {
+    case Quantity::GyroBias: return n.gyro_bias_rw;
+    case Quantity::AccelBias: return n.accel_bias_rw;
+    case Quantity::InstallAngle: return n.dbeta_rw;
+    case Quantity::LeverArm: return n.lever_arm_rw;
+    case Quantity::GyroScale: return 0.0;  // a random constant
+  }
+  return 0.0;
+}
+}  // namespace
+
+template <class L>
+StateMatrix<L> initial_covariance(const FilterConfig& cfg) {
+  StateVector<L> sd;
   seg<L::att>(sd) = cfg.initial.attitude;
   seg<L::vel>(sd) = cfg.initial.velocity;
   seg<L::pos>(sd) = cfg.initial.position;
-  seg<L::gyro_bias>(sd) = cfg.initial.gyro_bias;
-  seg<L::accel_bias>(sd) = cfg.initial.accel_bias;
-  seg<L::dbeta>(sd).setConstant(cfg.initial.dbeta);
-  seg<L::lever_y>(sd).setConstant(cfg.initial.lever_arm);
-  seg<L::lever_z>(sd).setConstant(cfg.initial.lever_arm);
+  for (int k = 0; k < L::kCal; ++k) sd[L::kNav + k] = initial_sigma(cfg.initial, L::cal_states[static_cast<std::size_t>(k)]);
   return sd.cwiseAbs2().asDiagonal();
 }
 
-Vector continuous_noise(const FilterConfig& cfg) {
+template <class L>
+StateVector<L> continuous_noise(const FilterConfig& cfg) {
   const ProcessNoise& n = cfg.noise;
-  Vector q = Vector::Zero();
+  StateVector<L> q = StateVector<L>::Zero();
   seg<L::att>(q).setConstant(n.gyro_arw * n.gyro_arw);
   seg<L::vel>(q).setConstant(n.accel_vrw * n.accel_vrw);
   seg<L::pos>(q).setConstant(n.position_rw * n.position_rw);
-  seg<L::gyro_bias>(q).setConstant(n.gyro_bias_rw * n.gyro_bias_rw);
-  seg<L::accel_bias>(q).setConstant(n.accel_bias_rw * n.accel_bias_rw);
-  seg<L::dbeta>(q).setConstant(n.dbeta_rw * n.dbeta_rw);
-  seg<L::lever_y>(q).setConstant(n.lever_arm_rw * n.lever_arm_rw);
-  seg<L::lever_z>(q).setConstant(n.lever_arm_rw * n.lever_arm_rw);
+  for (int k = 0; k < L::kCal; ++k) {
+    const double d = noise_density(n, L::cal_states[static_cast<std::size_t>(k)]);
+    q[L::kNav + k] = d * d;
+  }
   return q;
 }
 
-CalibrationVector calibration_residual(const models::ImuParameters& v, const models::ImuParameters& p) {
-  Vector r = Vector::Zero();
-  seg<L::gyro_bias>(r) = v.gyro_bias - p.gyro_bias;
-  seg<L::accel_bias>(r) = v.accel_bias - p.accel_bias;
-  seg<L::dbeta>(r) = Eigen::Vector2d(v.install.beta_ax - p.install.beta_ax, v.install.beta_ay - p.install.beta_ay);
-  seg<L::lever_y>(r) = (v.lever_arm[1] - p.lever_arm[1]).tail<2>();
-  seg<L::lever_z>(r) = (v.lever_arm[2] - p.lever_arm[2]).tail<2>();
-  return r.tail<L::kCal>();
-}
-
-CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior) {
-  return calibration_residual(estimate.calibration, prior) + estimate.error_state.tail<L::kCal>();
-}
-
-void apply_correction(const Vector& dx, nav::NavState& x, models::ImuParameters& c) {
+template <class L>
+void apply_correction(const StateVector<L>& dx, nav::NavState& x, models::ImuParameters& c) {
   // C_true = exp([φ]×) C_computed
   x.q_s_n = (rotation::rotvec_to_quat(seg<L::att>(dx)) * x.q_s_n).normalized();
   x.v_n -= seg<L::vel>(dx);
   x.position = models::offset_position(x.position, -seg<L::pos>(dx));
-  c.gyro_bias += seg<L::gyro_bias>(dx);
-  c.accel_bias += seg<L::accel_bias>(dx);
-  c.install.beta_ax += dx[L::dbeta.idx];
-  c.install.beta_ay += dx[L::dbeta.idx + 1];
-  c.lever_arm[1].y() += dx[L::lever_y.idx];
-  c.lever_arm[1].z() += dx[L::lever_y.idx + 1];
-  c.lever_arm[2].y() += dx[L::lever_z.idx];
-  c.lever_arm[2].z() += dx[L::lever_z.idx + 1];
+  add_to_parameters<L>(dx.template tail<L::kCal>(), c);
 }
 
 namespace {
@@ -149,28 +149,39 @@ std::string format(const HealthRecord& r) {
          (r.non_finite ? ": non-finite entries" : "") + (r.non_positive_diagonal ? ": non-positive diagonal" : "");
 }
 
-void push_or_throw(CalibrationFilter& f, const models::ImuSample& sample) {
+template <class L>
+void push_or_throw(CalibrationFilterT<L>& f, const models::ImuSample& sample) {
   const PushStatus st = f.push(sample);
   if (!consumed(st)) throw std::invalid_argument(f.refusal_message(st, sample));
 }
 
-CalibrationFilter::CalibrationFilter(const FilterConfig& cfg, const nav::NavState& initial,
-                                     const models::ImuSample& first, const models::ImuParameters& prior,
-                                     const models::Geodetic& site)
-    : cfg_((validate(cfg), cfg)),
+namespace {
+const FilterConfig& validated(const FilterConfig& cfg, LayoutKind kind) {
+  validate(cfg);
+  if (cfg.layout != kind) throw std::invalid_argument("filter: the configuration's layout is not this filter's");
+  return cfg;
+}
+}  // namespace
+
+template <class L>
+CalibrationFilterT<L>::CalibrationFilterT(const FilterConfig& cfg, const nav::NavState& initial,
+                                          const models::ImuSample& first, const models::ImuParameters& prior,
+                                          const models::Geodetic& site)
+    : cfg_(validated(cfg, L::kind)),
       prior_(prior),
       site_(site),
       nav_(initial, first, prior, vertical_of(cfg, site)),
       t_last_(first.t) {
-  P_ = initial_covariance(cfg);
+  P_ = initial_covariance<L>(cfg);
   dx_.setZero();
-  steps_ = ErrorStepBuilder(continuous_noise(cfg));
+  steps_ = ErrorStepBuilder(continuous_noise<L>(cfg));
   comp_terms_ = compensation_terms(prior);
   C_prev_ = initial.q_s_n.toRotationMatrix();
   earth_ = models::earth::local(initial.position.lat_rad, initial.position.height_m);
 }
 
-PushStatus CalibrationFilter::push(const models::ImuSample& s) noexcept {
+template <class L>
+PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
   const bool finite = std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() &&
                       std::isfinite(s.enc_x) && std::isfinite(s.enc_z);
   if (!finite) return PushStatus::NonFiniteSample;
@@ -218,7 +229,8 @@ PushStatus CalibrationFilter::push(const models::ImuSample& s) noexcept {
   return unhealthy_now_ ? PushStatus::CovarianceUnhealthy : PushStatus::Ok;
 }
 
-std::string CalibrationFilter::refusal_message(PushStatus st, const models::ImuSample& s) const {
+template <class L>
+std::string CalibrationFilterT<L>::refusal_message(PushStatus st, const models::ImuSample& s) const {
   switch (st) {
     case PushStatus::NonFiniteSample:
       return "calibration filter: sample at t = " + std::to_string(s.t) + " has a non-finite value";
@@ -231,7 +243,8 @@ std::string CalibrationFilter::refusal_message(PushStatus st, const models::ImuS
   return {};
 }
 
-void CalibrationFilter::propagate() {
+template <class L>
+void CalibrationFilterT<L>::propagate() {
   const nav::NavState& x = nav_.state();
   if (std::abs(x.position.lat_rad - earth_.lat_rad) > 1e-7 || std::abs(x.position.height_m - earth_.height_m) > 1.0)
     earth_ = models::earth::local(x.position.lat_rad, x.position.height_m);
@@ -253,14 +266,16 @@ void CalibrationFilter::propagate() {
 // zupt_skip_accel_jump since the previous sample (the two samples after a kink) is skipped: a
 // kinematic rule, the same for every noise setting, so the likelihood the tuner maximizes keeps
 // the same terms.
-bool CalibrationFilter::compensation_unreliable() const {
+template <class L>
+bool CalibrationFilterT<L>::compensation_unreliable() const {
   if (!(cfg_.zupt_skip_accel_jump_rad_s2 > 0.0)) return false;
   const rotation::GimbalState& now = nav_.last_encoder().at_end;
   return std::max(std::abs(now.accel_x - gimbal_before_.accel_x), std::abs(now.accel_z - gimbal_before_.accel_z)) >
          cfg_.zupt_skip_accel_jump_rad_s2;
 }
 
-bool CalibrationFilter::zupt() {
+template <class L>
+bool CalibrationFilterT<L>::zupt() {
   // z = v̂ of O, true velocity 0: H selects the velocity block
   const Eigen::Vector3d r = nav_.state().v_n - seg<L::vel>(dx_);
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (cfg_.zupt_sigma_m_s * cfg_.zupt_sigma_m_s);
@@ -279,13 +294,15 @@ bool CalibrationFilter::zupt() {
   return o.accepted;
 }
 
-Eigen::Vector3d CalibrationFilter::enu_offset(const models::Geodetic& ref, const models::Geodetic& p) const {
+template <class L>
+Eigen::Vector3d CalibrationFilterT<L>::enu_offset(const models::Geodetic& ref, const models::Geodetic& p) const {
   // p − ref in local ENU metres about ref, with the radii of the Earth cache
   return models::position_difference_enu(p, ref, earth_.rm, earth_.rn);
 }
 
+template <class L>
 template <Block B>
-UpdateStatus CalibrationFilter::selector_update(const Eigen::Vector3d& r, const Eigen::Vector3d& sigma, double gate,
+UpdateStatus CalibrationFilterT<L>::selector_update(const Eigen::Vector3d& r, const Eigen::Vector3d& sigma, double gate,
                                                 HealthStage where) {
   static_assert(B.dof == 3);
   const Eigen::Matrix3d R = sigma.cwiseAbs2().asDiagonal();
@@ -296,7 +313,8 @@ UpdateStatus CalibrationFilter::selector_update(const Eigen::Vector3d& r, const 
   return check(where) ? UpdateStatus::Accepted : UpdateStatus::CovarianceUnhealthy;
 }
 
-bool CalibrationFilter::known_position_update() {
+template <class L>
+bool CalibrationFilterT<L>::known_position_update() {
   // z = p̂ − p_site in ENU metres: H selects the position block
   const Eigen::Vector3d r = enu_offset(site_, nav_.state().position) - seg<L::pos>(dx_);
   const UpdateStatus st = selector_update<L::pos>(r, Eigen::Vector3d::Constant(cfg_.position_sigma_m), 0.0,
@@ -309,7 +327,8 @@ namespace {
 bool valid_sigma(const Eigen::Vector3d& sigma) { return (sigma.array() > 0.0).all(); }
 }  // namespace
 
-UpdateStatus CalibrationFilter::update_velocity(const Eigen::Vector3d& v_n, const Eigen::Vector3d& sigma,
+template <class L>
+UpdateStatus CalibrationFilterT<L>::update_velocity(const Eigen::Vector3d& v_n, const Eigen::Vector3d& sigma,
                                                 double gate) noexcept {
   if (!v_n.allFinite() || !sigma.allFinite() || std::isnan(gate)) return UpdateStatus::NonFiniteInput;
   if (!valid_sigma(sigma)) return UpdateStatus::InvalidSigma;
@@ -324,7 +343,8 @@ UpdateStatus CalibrationFilter::update_velocity(const Eigen::Vector3d& v_n, cons
   return applied(st) && unhealthy_now_ ? UpdateStatus::CovarianceUnhealthy : st;
 }
 
-UpdateStatus CalibrationFilter::update_position(const models::Geodetic& p, const Eigen::Vector3d& sigma,
+template <class L>
+UpdateStatus CalibrationFilterT<L>::update_position(const models::Geodetic& p, const Eigen::Vector3d& sigma,
                                                 double gate) noexcept {
   const bool finite = std::isfinite(p.lat_rad) && std::isfinite(p.lon_rad) && std::isfinite(p.height_m);
   if (!finite || !sigma.allFinite() || std::isnan(gate)) return UpdateStatus::NonFiniteInput;
@@ -340,10 +360,11 @@ UpdateStatus CalibrationFilter::update_position(const models::Geodetic& p, const
   return applied(st) && unhealthy_now_ ? UpdateStatus::CovarianceUnhealthy : st;
 }
 
-void CalibrationFilter::inject() {
+template <class L>
+void CalibrationFilterT<L>::inject() {
   nav::NavState x = nav_.state();
   models::ImuParameters c = nav_.compensator().calibration();
-  apply_correction(dx_, x, c);
+  apply_correction<L>(dx_, x, c);
   nav_.strapdown().set_state(x);
   C_prev_ = x.q_s_n.toRotationMatrix();
   nav_.compensator().set_calibration(c);
@@ -351,7 +372,8 @@ void CalibrationFilter::inject() {
   dx_.setZero();
 }
 
-bool CalibrationFilter::check(HealthStage where) {
+template <class L>
+bool CalibrationFilterT<L>::check(HealthStage where) {
   const Health h = check_health<L::kSize>(P_);
   if (h.ok()) return true;
   ++stats_.health_failures;
@@ -360,7 +382,8 @@ bool CalibrationFilter::check(HealthStage where) {
   return false;
 }
 
-Estimate CalibrationFilter::estimate() const {
+template <class L>
+EstimateT<L> CalibrationFilterT<L>::estimate() const {
   Estimate e;
   e.t = t_last_;
   e.calibration = nav_.compensator().calibration();
@@ -382,7 +405,7 @@ namespace rins::filter {
 namespace {
 
 constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;  // 3: layouts (the layout in the configuration, generic rotating blocks)
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
 
 [[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
@@ -432,10 +455,12 @@ template <class A, Is<nav::CompensatedIncrement> T> void io(A& a, T& c) { a(c.t,
 template <class A, Is<nav::Navigator::Snapshot> T> void io(A& a, T& n) {
   a(n.calibration, n.strapdown, n.differentiator, n.encoder, n.motion, n.increment, n.t_last);
 }
-template <class A, Is<RotatingBlocks> T> void io(A& a, T& r) {
-  a(r.C_gyro, r.C_accel, r.f_n_cross, r.dbeta, r.lever_y, r.lever_z);
-}
-template <class A, Is<ErrorStepBuilder::Snapshot> T> void io(A& a, T& s) { a(s.rotating, s.elapsed); }
+template <class T>
+concept RotatingBlocksLike = requires(T& r) { r.f_n_cross; r.cal; };
+template <class T>
+concept BuilderSnapshotLike = requires(T& s) { s.rotating; s.elapsed; };
+template <class A, RotatingBlocksLike T> void io(A& a, T& r) { a(r.f_n_cross, r.cal); }
+template <class A, BuilderSnapshotLike T> void io(A& a, T& s) { a(s.rotating, s.elapsed); }
 template <class A, Is<CompensationTerms> T> void io(A& a, T& c) { a(c.C_s_a, c.C_a_s, c.gyro_inv, c.lever_arm); }
 template <class A, Is<models::earth::Local> T> void io(A& a, T& e) {
   a(e.lat_rad, e.height_m, e.rm, e.rn, e.drm_dlat, e.drn_dlat, e.g_n, e.dg_dlat, e.dg_dh, e.w_ie_n);
@@ -451,16 +476,17 @@ template <class A, Is<ProcessNoise> T> void io(A& a, T& n) {
   a(n.gyro_arw, n.accel_vrw, n.gyro_bias_rw, n.accel_bias_rw, n.dbeta_rw, n.lever_arm_rw, n.position_rw);
 }
 template <class A, Is<InitialSigma> T> void io(A& a, T& s) {
-  a(s.attitude, s.velocity, s.position, s.gyro_bias, s.accel_bias, s.dbeta, s.lever_arm);
+  a(s.attitude, s.velocity, s.position, s.gyro_bias, s.accel_bias, s.dbeta, s.lever_arm, s.install_angle, s.gyro_scale);
 }
 template <class A, Is<FilterConfig> T> void io(A& a, T& c) {
-  a(c.noise, c.initial, c.propagation_rate_hz, c.zupt_rate_hz, c.zupt_sigma_m_s, c.gate_chi2,
+  a(c.layout, c.noise, c.initial, c.propagation_rate_hz, c.zupt_rate_hz, c.zupt_sigma_m_s, c.gate_chi2,
     c.zupt_skip_accel_jump_rad_s2, c.known_position, c.position_sigma_m, c.feedback, c.damp_vertical,
     c.vertical_loop_period_s);
 }
 
 // the largest valid value of each serialized enum
 constexpr std::uint8_t enum_max(nav::VerticalChannel::Mode) { return static_cast<std::uint8_t>(nav::VerticalChannel::Mode::Free); }
+constexpr std::uint8_t enum_max(LayoutKind) { return static_cast<std::uint8_t>(LayoutKind::Full); }
 constexpr std::uint8_t enum_max(HealthStage) { return static_cast<std::uint8_t>(HealthStage::PositionFix); }
 
 class Writer {
@@ -556,17 +582,19 @@ class Reader {
 
 // Not saved: step_ and scratch_ (scratch space, written in full before every read) and observer_
 // (a pointer into the host; a restored filter has none). The configuration (cfg_) precedes these.
+template <class L>
 template <class A, class Self>
-void CalibrationFilter::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, ErrorStepBuilder::Snapshot& steps) {
+void CalibrationFilterT<L>::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, typename ErrorStepBuilder::Snapshot& steps) {
   a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.comp_terms_, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,
     f.unhealthy_now_, f.stationary_, f.t_last_, f.gimbal_before_);
 }
 
-std::vector<std::uint8_t> CalibrationFilter::save() const {
+template <class L>
+std::vector<std::uint8_t> CalibrationFilterT<L>::save() const {
   Writer payload;
   payload(cfg_);
   nav::Navigator::Snapshot nav = nav_.snapshot();
-  ErrorStepBuilder::Snapshot steps = steps_.snapshot();
+  typename ErrorStepBuilder::Snapshot steps = steps_.snapshot();
   io_members(payload, *this, nav, steps);
 
   Writer out;
@@ -579,7 +607,8 @@ std::vector<std::uint8_t> CalibrationFilter::save() const {
   return std::move(out.bytes);
 }
 
-CalibrationFilter CalibrationFilter::restore(const FilterConfig& cfg, std::span<const std::uint8_t> b) {
+template <class L>
+CalibrationFilterT<L> CalibrationFilterT<L>::restore(const FilterConfig& cfg, std::span<const std::uint8_t> b) {
   if (b.size() < kHeaderBytes + kTrailerBytes)
     corrupt("too short (" + std::to_string(b.size()) + " bytes, the header alone has " +
             std::to_string(kHeaderBytes + kTrailerBytes) + ")");
@@ -605,15 +634,25 @@ CalibrationFilter CalibrationFilter::restore(const FilterConfig& cfg, std::span<
     corrupt("saved with a different filter configuration");
 
   // a filter of this configuration whose every mutable member is then overwritten
-  CalibrationFilter f(cfg, nav::NavState{}, models::ImuSample{}, models::ImuParameters{}, models::Geodetic{});
+  CalibrationFilterT f(cfg, nav::NavState{}, models::ImuSample{}, models::ImuParameters{}, models::Geodetic{});
   Reader r(payload.subspan(expected.bytes.size()));
   nav::Navigator::Snapshot nav;
-  ErrorStepBuilder::Snapshot steps;
+  typename ErrorStepBuilder::Snapshot steps;
   io_members(r, f, nav, steps);
   if (r.remaining() != 0) corrupt(std::to_string(r.remaining()) + " unread bytes at the end of the payload");
   f.nav_.restore(nav);
   f.steps_.restore(steps);
   return f;
 }
+
+#define RINS_FILTER_LAYOUT(Lay)                                                                              \
+  template class CalibrationFilterT<Lay>;                                                                     \
+  template void push_or_throw<Lay>(CalibrationFilterT<Lay>&, const models::ImuSample&);                      \
+  template StateMatrix<Lay> initial_covariance<Lay>(const FilterConfig&);                                    \
+  template StateVector<Lay> continuous_noise<Lay>(const FilterConfig&);                                      \
+  template void apply_correction<Lay>(const StateVector<Lay>&, nav::NavState&, models::ImuParameters&);
+RINS_FILTER_LAYOUT(PaperLayout)
+RINS_FILTER_LAYOUT(FullLayout)
+#undef RINS_FILTER_LAYOUT
 
 }  // namespace rins::filter

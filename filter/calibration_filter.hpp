@@ -22,14 +22,13 @@
 #include "filter/ekf.hpp"
 #include "filter/error_model.hpp"
 #include "filter/propagation.hpp"
+#include "filter/layout_ops.hpp"
 #include "filter/state_layout.hpp"
 #include "models/imu_model.hpp"
 #include "models/imu_sample.hpp"
 #include "nav/navigator.hpp"
 
 namespace rins::filter {
-
-using Layout = DefaultLayout;
 
 /// Noise of the filter's process model, SI units.
 struct ProcessNoise {
@@ -51,11 +50,15 @@ struct InitialSigma {
   Eigen::Vector3d position = Eigen::Vector3d::Constant(0.1);
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Constant(1e-7);
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Constant(1e-3);
-  double dbeta = 1e-4;
-  double lever_arm = 0.05;
+  double dbeta = 1e-4;          ///< Δβ_ax, Δβ_ay, rad
+  double lever_arm = 0.05;      ///< every lever-arm component of the layout, m
+  double install_angle = 1e-4;  ///< α_ax, α_ay, δ_azX, δ_azY (layout full), rad
+  double gyro_scale = 1e-4;     ///< every entry of K_g (layout full), dimensionless
 };
 
 struct FilterConfig {
+  /// The error-state layout (state_layout.hpp); a CalibrationFilterT<L> needs L::kind here.
+  LayoutKind layout = LayoutKind::Paper;
   ProcessNoise noise;
   InitialSigma initial;
   double propagation_rate_hz = 10.0;  ///< covariance propagation; 0 = every sample
@@ -79,19 +82,27 @@ struct FilterConfig {
 /// Throws std::invalid_argument naming the field when a value is impossible.
 void validate(const FilterConfig& cfg);
 /// P at the start: diag of the squared initial sigmas.
-Matrix initial_covariance(const FilterConfig& cfg);
+template <class L = DefaultLayout>
+StateMatrix<L> initial_covariance(const FilterConfig& cfg);
 /// Diagonal of the continuous process noise Q (per second).
-Vector continuous_noise(const FilterConfig& cfg);
+template <class L = DefaultLayout>
+StateVector<L> continuous_noise(const FilterConfig& cfg);
 /// Apply an error state (computed − true for navigation, true − compensated for calibration) to
 /// a navigation state and a compensation: the closed-loop feedback.
-void apply_correction(const Vector& dx, nav::NavState& state, models::ImuParameters& calibration);
+template <class L = DefaultLayout>
+void apply_correction(const StateVector<L>& dx, nav::NavState& state, models::ImuParameters& calibration);
 
 /// The calibration states of the layout, in layout order (SI).
-using CalibrationVector = Eigen::Matrix<double, Layout::kCal, 1>;
+template <class L>
+using CalibrationVectorT = Eigen::Matrix<double, L::kCal, 1>;
+using CalibrationVector = CalibrationVectorT<DefaultLayout>;
 
-/// The residual `value − prior` of every calibration state (gyro drift, accelerometer bias,
-/// Δβ_ax, Δβ_ay, lever arms of y and z about X), in layout order, SI.
-CalibrationVector calibration_residual(const models::ImuParameters& value, const models::ImuParameters& prior);
+/// The residual `value − prior` of every calibration state of the layout (L::cal_states), in
+/// layout order, SI.
+template <class L = DefaultLayout>
+CalibrationVectorT<L> calibration_residual(const models::ImuParameters& value, const models::ImuParameters& prior) {
+  return parameters_of<L>(value) - parameters_of<L>(prior);
+}
 
 /// Outcome of CalibrationFilter::push().
 enum class PushStatus : std::uint8_t {
@@ -168,33 +179,51 @@ struct FilterStats {
 
 /// Calibration estimates at one instant: the values the compensation now uses and the σ of
 /// the error state about them.
-struct Estimate {
+template <class L>
+struct EstimateT {
   double t = 0.0;
   models::ImuParameters calibration;  ///< total compensated values (prior + estimated residuals)
-  Vector sigma;                       ///< √diag(P), SI, layout order
-  Vector error_state;                 ///< δx not yet fed back (zero in closed loop)
+  StateVector<L> sigma;               ///< √diag(P), SI, layout order
+  StateVector<L> error_state;         ///< δx not yet fed back (zero in closed loop)
 };
+using Estimate = EstimateT<DefaultLayout>;
 
 /// The estimated residuals: compensated values − prior, plus the part of the error state not
 /// yet fed back (zero in closed loop).
-CalibrationVector estimated_residual(const Estimate& estimate, const models::ImuParameters& prior);
+template <class L>
+CalibrationVectorT<L> estimated_residual(const EstimateT<L>& estimate, const models::ImuParameters& prior) {
+  return calibration_residual<L>(estimate.calibration, prior) + estimate.error_state.template tail<L::kCal>();
+}
 
 /// Sees the filter's linear model as it runs (for the offline smoothers): every covariance step
 /// and every ZUPT with its measurement z = v̂ of O (the true velocity being zero). External
 /// fixes and known-position updates are not reported.
-class StepObserver {
+template <class L>
+class StepObserverT {
  public:
-  virtual ~StepObserver() = default;
-  virtual void on_step(const ErrorStep& step) = 0;
+  virtual ~StepObserverT() = default;
+  virtual void on_step(const ErrorStepT<L>& step) = 0;
   virtual void on_zupt(double t, const Eigen::Vector3d& z, double sigma_m_s, bool accepted) = 0;
 };
+using StepObserver = StepObserverT<DefaultLayout>;
 
-class CalibrationFilter {
+/// The filter over layout L (state_layout.hpp); FilterConfig::layout must be L::kind.
+template <class L>
+class CalibrationFilterT {
  public:
+  using Layout = L;
+  using Vector = StateVector<L>;
+  using Matrix = StateMatrix<L>;
+  using NavRows = NavRowsT<L>;
+  using ErrorStep = ErrorStepT<L>;
+  using ErrorStepBuilder = ErrorStepBuilderT<L>;
+  using Estimate = EstimateT<L>;
+  using StepObserver = StepObserverT<L>;
+
   /// `initial`: navigation state at the first sample's time; `first`: the initial epoch;
   /// `prior`: the calibration compensated at the start; `site`: the surveyed position of O
   /// (used by the known-position update). Throws std::invalid_argument on an invalid config.
-  CalibrationFilter(const FilterConfig& cfg, const nav::NavState& initial, const models::ImuSample& first,
+  CalibrationFilterT(const FilterConfig& cfg, const nav::NavState& initial, const models::ImuSample& first,
                     const models::ImuParameters& prior, const models::Geodetic& site);
 
   /// Process one raw sample: navigate, accumulate the error model, and at the due epochs
@@ -235,7 +264,7 @@ class CalibrationFilter {
   /// configuration it was saved with. Throws std::invalid_argument naming the reason on a
   /// snapshot that is too short, has the wrong magic, version or state size, a bad checksum or
   /// trailing bytes, or was saved with a different configuration.
-  static CalibrationFilter restore(const FilterConfig& cfg, std::span<const std::uint8_t> snapshot);
+  static CalibrationFilterT restore(const FilterConfig& cfg, std::span<const std::uint8_t> snapshot);
 
   Estimate estimate() const;
   const FilterStats& stats() const { return stats_; }
@@ -270,7 +299,7 @@ class CalibrationFilter {
   bool compensation_unreliable() const;
   // The snapshot's list of members (after the configuration), for save() and restore().
   template <class A, class Self>
-  static void io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, ErrorStepBuilder::Snapshot& steps);
+  static void io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, typename ErrorStepBuilder::Snapshot& steps);
 
   FilterConfig cfg_;
   models::ImuParameters prior_;
@@ -296,8 +325,11 @@ class CalibrationFilter {
   rotation::GimbalState gimbal_before_;
 };
 
+using CalibrationFilter = CalibrationFilterT<DefaultLayout>;
+
 /// push() for callers outside the real-time path that want the old exception: throws
 /// std::invalid_argument with f.refusal_message() when the sample is refused.
-void push_or_throw(CalibrationFilter& f, const models::ImuSample& sample);
+template <class L>
+void push_or_throw(CalibrationFilterT<L>& f, const models::ImuSample& sample);
 
 }  // namespace rins::filter

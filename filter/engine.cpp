@@ -76,6 +76,6 @@ CalibrationVector Engine::calibration_residual() const noexcept {
   return estimated_residual(filter_.estimate(), config_.prior);
 }
 
-std::span<const std::string_view> Engine::state_names() noexcept { return Layout::state_names; }
+std::span<const std::string_view> Engine::state_names() noexcept { return DefaultLayout::state_names; }
 
 }  // namespace rins::filter

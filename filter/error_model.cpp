@@ -7,7 +7,6 @@
 
 namespace rins::filter {
 
-using L = DefaultLayout;
 using rotation::skew;
 
 CompensationTerms compensation_terms(const models::ImuParameters& c) {
@@ -19,33 +18,64 @@ CompensationTerms compensation_terms(const models::ImuParameters& c) {
   return t;
 }
 
-void RotatingBlocks::set_zero() {
-  C_gyro.setZero();
-  C_accel.setZero();
+template <class L>
+void RotatingBlocksT<L>::set_zero() {
   f_n_cross.setZero();
-  dbeta.setZero();
-  lever_y.setZero();
-  lever_z.setZero();
+  cal.setZero();
 }
 
-void RotatingBlocks::accumulate(const ErrorModelPoint& p, double dt) {
+namespace {
+// Row and sign of each installation angle in C_s^a (paper Eq 8, models::installation_matrix):
+// angle k puts sign·angle at (row, column) of the matrix.
+struct InstallEntry {
+  int row, col;
+  double sign;
+};
+constexpr std::array<InstallEntry, 6> kInstallEntries{{
+    {0, 2, +1.0},   // β_ax: row x, +β_ax on z
+    {1, 2, -1.0},   // β_ay: row y, −β_ay on z
+    {0, 1, -1.0},   // α_ax: row x, −α_ax on y
+    {1, 0, +1.0},   // α_ay: row y, +α_ay on x
+    {2, 1, +1.0},   // δ_azX: row z, +δ_azX on y
+    {2, 0, +1.0}}}; // δ_azY: row z, +δ_azY on x
+}  // namespace
+
+template <class L>
+void RotatingBlocksT<L>::accumulate(const ErrorModelPoint& p, double dt) {
   static const CompensationTerms kIdeal;
   const CompensationTerms& c = p.compensation ? *p.compensation : kIdeal;
   const Eigen::Matrix3d& Cp = p.C_s_n;
   const Eigen::Matrix3d CA = Cp * c.C_a_s;  // an accelerometer error δy_i enters δv̇ as C Ĉ_a_s e_i δy_i
-  C_gyro.noalias() += dt * (Cp * c.gyro_inv);
-  C_accel.noalias() += dt * CA;
+  const Eigen::Matrix3d CG = Cp * c.gyro_inv;  // a gyro error δω̃ enters φ̇ as −C Ĝ δω̃
   f_n_cross.noalias() += dt * skew(Cp * p.f_s);
+  // the six biases (common_head<L>): −C Ĝ on δε, +C Ĉ_a_s on δ∇
+  cal.template block<3, 3>(0, 0).noalias() -= dt * CG;
+  cal.template block<3, 3>(3, 3).noalias() += dt * CA;
   const Eigen::Matrix3d K = models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
-  // ∂y_x/∂β_ax = +(f + K r_x)_z, ∂y_y/∂β_ay = −(f + K r_y)_z (paper Eq 8 rows at each accelerometer's point)
-  const double fz_x = p.f_s.z() + K.row(2).dot(c.lever_arm[0]);
-  const double fz_y = p.f_s.z() + K.row(2).dot(c.lever_arm[1]);
-  dbeta.col(0).noalias() += (dt * fz_x) * CA.col(0);
-  dbeta.col(1).noalias() -= (dt * fz_y) * CA.col(1);
-  // ∂y_i/∂r_i = û_i K: only the (y, z) components of r_y and r_z are states
-  const Eigen::RowVector3d uK_y = c.C_s_a.row(1) * K, uK_z = c.C_s_a.row(2) * K;
-  lever_y.noalias() += dt * CA.col(1) * uK_y.tail<2>();
-  lever_z.noalias() += dt * CA.col(2) * uK_z.tail<2>();
+  for (int k = 6; k < L::kCal; ++k) {
+    const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
+    switch (s.q) {
+      case Quantity::InstallAngle: {
+        // ∂y_i/∂angle = sign·(f + K r_i)_col: row i of Eq 8 at accelerometer i's own point
+        const InstallEntry& e = kInstallEntries[static_cast<std::size_t>(s.i)];
+        const double f_at = p.f_s[e.col] + K.row(e.col).dot(c.lever_arm[static_cast<std::size_t>(e.row)]);
+        cal.col(k).template tail<3>().noalias() += (dt * e.sign * f_at) * CA.col(e.row);
+        break;
+      }
+      case Quantity::LeverArm: {
+        // ∂y_i/∂r_i = û_i K
+        const double uK = c.C_s_a.row(s.i).dot(K.col(s.j));
+        cal.col(k).template tail<3>().noalias() += (dt * uK) * CA.col(s.i);
+        break;
+      }
+      case Quantity::GyroScale:
+        // ω̂ − ω = Ĝ δK_g ω: ∂/∂K_g(i, j) = Ĝ e_i ω_j
+        cal.col(k).template head<3>().noalias() -= (dt * p.w_is_s[s.j]) * CG.col(s.i);
+        break;
+      case Quantity::GyroBias:
+      case Quantity::AccelBias: break;  // the first six, above
+    }
+  }
 }
 
 SlowBlocks slow_blocks(const models::earth::Local& e, const Eigen::Vector3d& v, double k1, double k2) {
@@ -92,32 +122,40 @@ SlowBlocks slow_blocks(const models::earth::Local& e, const Eigen::Vector3d& v, 
   return s;
 }
 
-void assemble(const SlowBlocks& s, const RotatingBlocks& r, double dt, NavRows& A) {
+template <class L>
+void assemble(const SlowBlocks& s, const RotatingBlocksT<L>& r, double dt, NavRowsT<L>& A) {
   A.setZero();
   blk<L::att, L::att>(A) = s.att_att * dt;
   blk<L::att, L::vel>(A) = s.att_vel * dt;
   blk<L::att, L::pos>(A) = s.att_pos * dt;
-  blk<L::att, L::gyro_bias>(A) = -r.C_gyro;
   blk<L::vel, L::att>(A) = r.f_n_cross;
   blk<L::vel, L::vel>(A) = s.vel_vel * dt;
   blk<L::vel, L::pos>(A) = s.vel_pos * dt;
-  blk<L::vel, L::accel_bias>(A) = r.C_accel;
-  blk<L::vel, L::dbeta>(A) = r.dbeta;
-  blk<L::vel, L::lever_y>(A) = r.lever_y;
-  blk<L::vel, L::lever_z>(A) = r.lever_z;
+  A.template block<3, L::kCal>(L::att.idx, L::kNav) = r.cal.template topRows<3>();
+  A.template block<3, L::kCal>(L::vel.idx, L::kNav) = r.cal.template bottomRows<3>();
   blk<L::pos, L::vel>(A) = s.pos_vel * dt;
   blk<L::pos, L::pos>(A) = s.pos_pos * dt;
 }
 
+template <class L>
 StateMatrix<L> continuous_F(const ErrorModelPoint& p, const models::earth::Local& e, const Eigen::Vector3d& v_n) {
-  RotatingBlocks r;
+  RotatingBlocksT<L> r;
   r.set_zero();
   r.accumulate(p, 1.0);
-  NavRows top;
+  NavRowsT<L> top;
   assemble(slow_blocks(e, v_n), r, 1.0, top);
   StateMatrix<L> F = StateMatrix<L>::Zero();
-  F.topRows<L::kNav>() = top;
+  F.template topRows<L::kNav>() = top;
   return F;
 }
+
+#define RINS_ERROR_MODEL_LAYOUT(Lay)                                                                        \
+  template struct RotatingBlocksT<Lay>;                                                                    \
+  template void assemble<Lay>(const SlowBlocks&, const RotatingBlocksT<Lay>&, double, NavRowsT<Lay>&);     \
+  template StateMatrix<Lay> continuous_F<Lay>(const ErrorModelPoint&, const models::earth::Local&,        \
+                                              const Eigen::Vector3d&);
+RINS_ERROR_MODEL_LAYOUT(PaperLayout)
+RINS_ERROR_MODEL_LAYOUT(FullLayout)
+#undef RINS_ERROR_MODEL_LAYOUT
 
 }  // namespace rins::filter

@@ -1,9 +1,12 @@
 #pragma once
-// Continuous error-state dynamics of the default layout (docs/DESIGN.md §3.2), φ-angle form in ENU:
+// Continuous error-state dynamics of a layout (docs/DESIGN.md §3.2), φ-angle form in ENU:
 //   φ̇  = −ω_in × φ + δω_in − C_s^n δε                                        (1)
 //   δv̇ = f^n × φ + C_s^n δf^s − (2ω_ie + ω_en) × δv − (2δω_ie + δω_en) × v + δg  (2)
 //   δṗ = δv (+ the terms of the metric of ENU metres when the base moves)       (3)
 //   δf^s = δ∇ + [Δβ_ax f_z, −Δβ_ay f_z, 0]ᵀ + [0, K_y· r_y, K_z· r_z]           (4)
+// (the paper layout; the full layout adds the other installation angles, through row i of
+// Eq 8 at each accelerometer's own position, the lever-arm components it carries, and
+// δω = Ĝ δK_g ω for the gyro scale-factor/misalignment states)
 // with K(ω, ω̇) = [ω̇]× + [ω]×², K_y = (K_yy, K_yz), K_z = (K_zy, K_zz) (docs/DESIGN.md §2.1,
 // paper Eq 20) — to first order in the small calibration quantities. The blocks below carry the
 // exact linearization through the compensation in force (Ĉ_a_s, Ĝ, f_z at each accelerometer's
@@ -45,18 +48,21 @@ struct ErrorModelPoint {
 };
 
 /// Blocks of F that follow the IMU's rotation; summable, so that ∫F dt is their integral.
-struct RotatingBlocks {
-  Eigen::Matrix3d C_gyro = Eigen::Matrix3d::Zero();   ///< C_s^n Ĝ: −(1) on δε
-  Eigen::Matrix3d C_accel = Eigen::Matrix3d::Zero();  ///< C_s^n Ĉ_a_s: +(2) on δ∇
-  Eigen::Matrix3d f_n_cross = Eigen::Matrix3d::Zero();///< [f^n]×: (2) on φ
-  Matrix32 dbeta = Matrix32::Zero();                  ///< (2) on Δβ: [CĈ e_x f_z(r_x), −CĈ e_y f_z(r_y)]
-  Matrix32 lever_y = Matrix32::Zero();                ///< (2) on r_y: CĈ e_y (û_y K)_{y,z}
-  Matrix32 lever_z = Matrix32::Zero();                ///< (2) on r_z: CĈ e_z (û_z K)_{y,z}
+/// Generic over the layout: one column of the attitude and velocity rows per calibration state.
+template <class L>
+struct RotatingBlocksT {
+  Eigen::Matrix3d f_n_cross = Eigen::Matrix3d::Zero();  ///< [f^n]×: (2) on φ
+  /// Rows 0–2: the attitude rows (1), rows 3–5: the velocity rows (2) of F on the calibration
+  /// states, in layout order. A gyro-side state (drift, K_g) has its column in the attitude
+  /// rows, −C_s^n Ĝ ∂ω̂/∂x; an accelerometer-side state (bias, installation angle, lever arm) in
+  /// the velocity rows, C_s^n Ĉ_a_s ∂y/∂x with y the accelerometer outputs.
+  Eigen::Matrix<double, 6, L::kCal> cal = Eigen::Matrix<double, 6, L::kCal>::Zero();
 
   void set_zero();
   /// this += dt · blocks(p)
   void accumulate(const ErrorModelPoint& p, double dt);
 };
+using RotatingBlocks = RotatingBlocksT<DefaultLayout>;
 
 /// Blocks of F that depend on position and velocity only.
 struct SlowBlocks {
@@ -68,14 +74,18 @@ struct SlowBlocks {
 SlowBlocks slow_blocks(const models::earth::Local& e, const Eigen::Vector3d& v_n, double k1 = 0.0, double k2 = 0.0);
 
 /// The rows of F (or of ∫F dt) that are not zero: those of the navigation states.
-using NavRows = Eigen::Matrix<double, DefaultLayout::kNav, DefaultLayout::kSize>;
+template <class L>
+using NavRowsT = Eigen::Matrix<double, L::kNav, L::kSize>;
+using NavRows = NavRowsT<DefaultLayout>;
 
 /// A_top = slow·dt + rotating (already integrated over dt): the navigation rows of A = ∫F dt;
 /// the calibration rows of F are zero (random constants or random walks). With rotating =
 /// blocks·1 and dt = 1 this is F itself.
-void assemble(const SlowBlocks& slow, const RotatingBlocks& rot, double dt, NavRows& A_top);
+template <class L>
+void assemble(const SlowBlocks& slow, const RotatingBlocksT<L>& rot, double dt, NavRowsT<L>& A_top);
 
 /// The continuous F at one instant (for tests and analysis).
-StateMatrix<DefaultLayout> continuous_F(const ErrorModelPoint& p, const models::earth::Local& e, const Eigen::Vector3d& v_n);
+template <class L = DefaultLayout>
+StateMatrix<L> continuous_F(const ErrorModelPoint& p, const models::earth::Local& e, const Eigen::Vector3d& v_n);
 
 }  // namespace rins::filter

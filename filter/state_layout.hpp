@@ -1,9 +1,18 @@
 #pragma once
 // Error-state layouts (docs/DESIGN.md §3.2): named blocks {idx, dof}, size derived, checked at
-// compile time to be contiguous. No raw offsets anywhere else: code addresses a block through
-// seg<B>(x) and blk<B1, B2>(P).
+// compile time to be contiguous, and one descriptor per calibration state saying which sensor
+// parameter it is. No raw offsets anywhere else: code addresses a block through seg<B>(x) and
+// blk<B1, B2>(P), and a calibration state through Layout::cal_states (layout_ops.hpp maps it to
+// models::ImuParameters, to its σ, its noise and its column of F). Two layouts exist:
+//   PaperLayout  (21 states, `filter.layout: paper`): Δβ_ax, Δβ_ay and the y, z lever arms of the
+//                y and z accelerometers, the paper's calibration;
+//   FullLayout   (37 states, `filter.layout: full`): all six installation angles, the lever-arm
+//                components the gimbal rotations about X and Z can excite (x accelerometer: x, y;
+//                y: x, y, z; z: y, z) and the gyro scale-factor/misalignment matrix K_g.
+// The navigation and sensor-bias blocks are common to both, at the same offsets.
 
 #include <array>
+#include <cstdint>
 #include <string_view>
 
 #include <Eigen/Core>
@@ -16,9 +25,29 @@ struct Block {
   constexpr int end() const { return idx + dof; }
 };
 
-/// The default calibration layout of docs/DESIGN.md §3.2, in this order. The navigation blocks come
-/// first (kNav states), the calibration blocks after them.
-struct DefaultLayout {
+/// The sensor parameter a calibration state stands for (a residual true − compensated of it).
+enum class Quantity : std::uint8_t {
+  GyroBias,      ///< ε_i, rad/s (i = axis)
+  AccelBias,     ///< ∇_i, m/s^2 (i = accelerometer)
+  InstallAngle,  ///< installation angle i in models::InstallationAngles order (β_ax, β_ay, α_ax,
+                 ///< α_ay, δ_azX, δ_azY), rad
+  LeverArm,      ///< component j of the lever arm r_i of accelerometer i, m
+  GyroScale,     ///< entry (i, j) of K_g (ω̃ = (I + K_g) ω), dimensionless
+};
+struct CalState {
+  Quantity q;
+  int i = 0;
+  int j = 0;
+};
+
+/// The selectable layouts (scenario key filter.layout).
+enum class LayoutKind : std::uint8_t { Paper, Full };
+
+/// The paper's layout, in this order. The navigation blocks come first (kNav states), the
+/// calibration blocks after them.
+struct PaperLayout {
+  static constexpr LayoutKind kind = LayoutKind::Paper;
+  static constexpr std::string_view name = "paper";
   static constexpr Block att{0, 3};         ///< attitude error φ (E, N, U), rad
   static constexpr Block vel{3, 3};         ///< velocity error of O (E, N, U), m/s
   static constexpr Block pos{6, 3};         ///< position error (E, N, U), m
@@ -34,12 +63,63 @@ struct DefaultLayout {
   static constexpr int kSize = lever_z.end();
   static constexpr int kNav = pos.end();
   static constexpr int kCal = kSize - kNav;
-  /// Name of every scalar state, for CSV headers.
+  /// Name of every scalar state, for CSV headers (the calibration ones after the truth keys).
   static constexpr std::array<std::string_view, kSize> state_names{
       "phi_e", "phi_n", "phi_u", "dv_e", "dv_n", "dv_u", "dp_e", "dp_n", "dp_u",
       "gyro_bias_x", "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "accel_bias_z",
       "dbeta_ax", "dbeta_ay", "lever_y_y", "lever_y_z", "lever_z_y", "lever_z_z"};
+  static constexpr std::array<CalState, kCal> cal_states{{
+      {Quantity::GyroBias, 0}, {Quantity::GyroBias, 1}, {Quantity::GyroBias, 2},
+      {Quantity::AccelBias, 0}, {Quantity::AccelBias, 1}, {Quantity::AccelBias, 2},
+      {Quantity::InstallAngle, 0}, {Quantity::InstallAngle, 1},
+      {Quantity::LeverArm, 1, 1}, {Quantity::LeverArm, 1, 2}, {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2}}};
 };
+
+/// The full systematic layout.
+struct FullLayout {
+  static constexpr LayoutKind kind = LayoutKind::Full;
+  static constexpr std::string_view name = "full";
+  static constexpr Block att{0, 3};
+  static constexpr Block vel{3, 3};
+  static constexpr Block pos{6, 3};
+  static constexpr Block gyro_bias{9, 3};
+  static constexpr Block accel_bias{12, 3};
+  static constexpr Block install{15, 6};     ///< β_ax, β_ay, α_ax, α_ay, δ_azX, δ_azY, rad
+  static constexpr Block lever_x{21, 2};     ///< r_x·e_x, r_x·e_y, m
+  static constexpr Block lever_y{23, 3};     ///< r_y·e_x, r_y·e_y, r_y·e_z, m
+  static constexpr Block lever_z{26, 2};     ///< r_z·e_y, r_z·e_z, m
+  static constexpr Block gyro_scale{28, 9};  ///< K_g row by row (xx, xy, xz, yx, …), dimensionless
+
+  static constexpr std::array<Block, 10> blocks{att, vel, pos, gyro_bias, accel_bias, install, lever_x, lever_y, lever_z, gyro_scale};
+  static constexpr std::array<std::string_view, 10> block_names{
+      "attitude", "velocity", "position", "gyro_bias", "accel_bias", "installation", "lever_arm_x", "lever_arm_y",
+      "lever_arm_z", "gyro_scale"};
+  static constexpr int kSize = gyro_scale.end();
+  static constexpr int kNav = pos.end();
+  static constexpr int kCal = kSize - kNav;
+  static constexpr std::array<std::string_view, kSize> state_names{
+      "phi_e", "phi_n", "phi_u", "dv_e", "dv_n", "dv_u", "dp_e", "dp_n", "dp_u",
+      "gyro_bias_x", "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "accel_bias_z",
+      "dbeta_ax", "dbeta_ay", "alpha_ax", "alpha_ay", "delta_azx", "delta_azy",
+      "lever_x_x", "lever_x_y", "lever_y_x", "lever_y_y", "lever_y_z", "lever_z_y", "lever_z_z",
+      "gyro_scale_xx", "gyro_scale_xy", "gyro_scale_xz", "gyro_scale_yx", "gyro_scale_yy", "gyro_scale_yz",
+      "gyro_scale_zx", "gyro_scale_zy", "gyro_scale_zz"};
+  static constexpr std::array<CalState, kCal> cal_states{{
+      {Quantity::GyroBias, 0}, {Quantity::GyroBias, 1}, {Quantity::GyroBias, 2},
+      {Quantity::AccelBias, 0}, {Quantity::AccelBias, 1}, {Quantity::AccelBias, 2},
+      {Quantity::InstallAngle, 0}, {Quantity::InstallAngle, 1}, {Quantity::InstallAngle, 2},
+      {Quantity::InstallAngle, 3}, {Quantity::InstallAngle, 4}, {Quantity::InstallAngle, 5},
+      {Quantity::LeverArm, 0, 0}, {Quantity::LeverArm, 0, 1},
+      {Quantity::LeverArm, 1, 0}, {Quantity::LeverArm, 1, 1}, {Quantity::LeverArm, 1, 2},
+      {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2},
+      {Quantity::GyroScale, 0, 0}, {Quantity::GyroScale, 0, 1}, {Quantity::GyroScale, 0, 2},
+      {Quantity::GyroScale, 1, 0}, {Quantity::GyroScale, 1, 1}, {Quantity::GyroScale, 1, 2},
+      {Quantity::GyroScale, 2, 0}, {Quantity::GyroScale, 2, 1}, {Quantity::GyroScale, 2, 2}}};
+};
+
+/// The layout of the shipped default scenario and of the code that has not been made
+/// layout-generic (the offline smoothers, the paper fit, consistency and tuning).
+using DefaultLayout = PaperLayout;
 
 template <class Layout>
 constexpr bool contiguous() {
@@ -50,8 +130,22 @@ constexpr bool contiguous() {
   }
   return next == Layout::kSize;
 }
-static_assert(contiguous<DefaultLayout>(), "DefaultLayout blocks must tile the state without gaps");
-static_assert(DefaultLayout::kNav == 9 && DefaultLayout::kSize == 21);
+/// The navigation and bias blocks at the same offsets in every layout; the calibration states'
+/// descriptors start with the six biases.
+template <class Layout>
+constexpr bool common_head() {
+  if (Layout::att.idx != 0 || Layout::vel.idx != 3 || Layout::pos.idx != 6 || Layout::kNav != 9) return false;
+  if (Layout::gyro_bias.idx != 9 || Layout::accel_bias.idx != 12) return false;
+  for (int k = 0; k < 3; ++k) {
+    const CalState& g = Layout::cal_states[static_cast<std::size_t>(k)];
+    const CalState& a = Layout::cal_states[static_cast<std::size_t>(k + 3)];
+    if (g.q != Quantity::GyroBias || g.i != k || a.q != Quantity::AccelBias || a.i != k) return false;
+  }
+  return true;
+}
+static_assert(contiguous<PaperLayout>() && common_head<PaperLayout>(), "PaperLayout blocks must tile the state");
+static_assert(contiguous<FullLayout>() && common_head<FullLayout>(), "FullLayout blocks must tile the state");
+static_assert(PaperLayout::kSize == 21 && FullLayout::kSize == 37);
 
 template <class Layout>
 using StateVector = Eigen::Matrix<double, Layout::kSize, 1>;
@@ -67,6 +161,13 @@ auto seg(V& x) {
 template <Block B1, Block B2, class M>
 auto blk(M& m) {
   return m.template block<B1.dof, B2.dof>(B1.idx, B2.idx);
+}
+
+/// Calls f(Layout{}) with the layout of `kind`: the one runtime switch between layouts.
+template <class F>
+decltype(auto) with_layout(LayoutKind kind, F&& f) {
+  if (kind == LayoutKind::Full) return f(FullLayout{});
+  return f(PaperLayout{});
 }
 
 }  // namespace rins::filter

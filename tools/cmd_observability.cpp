@@ -89,7 +89,7 @@ Command add_observability(CLI::App& app) {
             os << pad("state", 13, true) << pad("unit", 7, true) << pad("sigma0", 9);
             for (const auto& n : names) os << "  " << pad(n, kCol - 2, true);
             os << '\n';
-            for (int i = 0; i < filter::Layout::kCal; ++i) {
+            for (int i = 0; i < filter::DefaultLayout::kCal; ++i) {
               const auto [unit, k] = unit_of(i);
               const std::size_t si = static_cast<std::size_t>(i);
               os << pad(std::string(results.front().states[si].name), 13, true) << pad(unit, 7, true)

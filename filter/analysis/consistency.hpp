@@ -70,7 +70,7 @@ struct DrawnRun {
 DrawnRun draw_run(const SimulationSetup& setup, std::uint64_t seed);
 
 /// NEES checks: 0 = the whole state, 1 + b = block b of DefaultLayout.
-inline constexpr int kNeesChecks = 1 + static_cast<int>(Layout::blocks.size());
+inline constexpr int kNeesChecks = 1 + static_cast<int>(DefaultLayout::blocks.size());
 std::string_view nees_check_name(int check);  ///< "state", then DefaultLayout::block_names
 int nees_check_dof(int check);
 

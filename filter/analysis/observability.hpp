@@ -35,7 +35,7 @@ struct StateObservability {
 
 struct ObservabilityResult {
   double duration_s = 0.0;
-  std::array<StateObservability, Layout::kCal> states{};            ///< the calibration states, layout order
+  std::array<StateObservability, DefaultLayout::kCal> states{};            ///< the calibration states, layout order
   double corr_dbeta_ax_accel_x = 0.0, corr_dbeta_ay_accel_y = 0.0;  ///< at the end
   std::uint64_t health_failures = 0;
 };

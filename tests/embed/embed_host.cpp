@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
   const auto names = filter::Engine::state_names();
   std::printf("calibration at t = %.3f s, residuals to the prior\n", e.t);
   std::printf("%-14s %11s %11s  %s\n", "parameter", "estimate", "±3σ", "unit");
-  for (int i = 0; i < filter::Layout::kCal; ++i) {
-    const int k = filter::Layout::kNav + i;
+  for (int i = 0; i < filter::DefaultLayout::kCal; ++i) {
+    const int k = filter::DefaultLayout::kNav + i;
     const std::string_view name = names[static_cast<std::size_t>(k)];
     struct Unit { const char* name; double si; int digits; };
     const Unit u = name.starts_with("gyro") ? Unit{"deg/h", kDegPerHourToRadPerS, 5}

@@ -57,11 +57,11 @@ TEST(Engine, IsTheFilterTheCommandLineRuns) {
     ASSERT_EQ(cli.push(x), filter::PushStatus::Ok);
   }
   const filter::Estimate a = engine.estimate(), b = cli.estimate();
-  EXPECT_EQ(std::memcmp(a.sigma.data(), b.sigma.data(), sizeof(double) * filter::Layout::kSize), 0);
+  EXPECT_EQ(std::memcmp(a.sigma.data(), b.sigma.data(), sizeof(double) * filter::DefaultLayout::kSize), 0);
   EXPECT_EQ(engine.calibration_residual(), filter::estimated_residual(b, s.prior));
   EXPECT_EQ(engine.covariance(), cli.covariance());
-  EXPECT_EQ(engine.state_names().size(), static_cast<std::size_t>(filter::Layout::kSize));
-  EXPECT_EQ(engine.state_names()[filter::Layout::dbeta.idx], "dbeta_ax");
+  EXPECT_EQ(engine.state_names().size(), static_cast<std::size_t>(filter::DefaultLayout::kSize));
+  EXPECT_EQ(engine.state_names()[filter::DefaultLayout::dbeta.idx], "dbeta_ax");
 }
 
 TEST(Engine, SaveAndRestoreContinueBitIdentically) {

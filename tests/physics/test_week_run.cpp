@@ -24,7 +24,7 @@
 namespace rins::test {
 namespace {
 
-using L = filter::Layout;
+using L = filter::DefaultLayout;
 constexpr int kTracked = 6;                  // Δβ_ax, Δβ_ay, lever_y (y, z), lever_z (y, z)
 constexpr int kFirst = L::dbeta.idx;         // their first index in the state
 constexpr std::array<const char*, kTracked> kNames{"dbeta_ax", "dbeta_ay", "lever_y_y", "lever_y_z", "lever_z_y",

@@ -43,6 +43,7 @@
 #include <Eigen/LU>
 
 #include "filter/error_model.hpp"
+#include "filter/layout_ops.hpp"
 #include "filter/state_layout.hpp"
 #include "models/earth.hpp"
 #include "models/imu_model.hpp"
@@ -53,9 +54,6 @@ namespace rins::test {
 namespace {
 
 using filter::Block;
-using L = filter::DefaultLayout;
-using StateVec = filter::StateVector<L>;
-using StateMat = filter::StateMatrix<L>;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using rotation::skew;
@@ -123,26 +121,28 @@ struct SensorOutputs {
 SensorOutputs sensor_outputs(const Truth& t) {
   const Matrix3d U = models::installation_matrix(t.imu.install);
   SensorOutputs s;
-  s.gyro = t.w_is_s + t.imu.gyro_bias;
+  s.gyro = (Matrix3d::Identity() + t.imu.gyro_scale_misalignment) * t.w_is_s + t.imu.gyro_bias;
   for (int i = 0; i < 3; ++i)
     s.accel[i] = U.row(i).dot(force_at(t.f_s, t.w_is_s, t.dw_is_s, t.imu.lever_arm[i])) + t.imu.accel_bias[i];
   return s;
 }
 
+/// Everything that depends on the layout, for each layout.
+template <class L>
+struct Checks {
+using StateVec = filter::StateVector<L>;
+using StateMat = filter::StateMatrix<L>;
+static constexpr int kBlocks = static_cast<int>(L::blocks.size());
+
 /// The compensation parameters belonging to δx: truth − residual.
-models::ImuParameters compensation(const Truth& t, const StateVec& dx) {
+static models::ImuParameters compensation(const Truth& t, const StateVec& dx) {
   models::ImuParameters c = t.imu;
-  c.gyro_bias -= filter::seg<L::gyro_bias>(dx);
-  c.accel_bias -= filter::seg<L::accel_bias>(dx);
-  c.install.beta_ax -= dx[L::dbeta.idx];
-  c.install.beta_ay -= dx[L::dbeta.idx + 1];
-  c.lever_arm[1].tail<2>() -= filter::seg<L::lever_y>(dx);
-  c.lever_arm[2].tail<2>() -= filter::seg<L::lever_z>(dx);
+  for (int k = 0; k < L::kCal; ++k) filter::parameter(c, L::cal_states[static_cast<std::size_t>(k)]) -= dx[L::kNav + k];
   return c;
 }
 
 /// f̂ = Ĉ_a_s (f̃ − ∇̂ − [û_i·(ω̇×r̂_i + ω×(ω×r̂_i))]_i), with the true ω, ω̇ (encoders).
-Vector3d compensated_force(const models::ImuParameters& c, const Vector3d& accel, const Vector3d& w,
+static Vector3d compensated_force(const models::ImuParameters& c, const Vector3d& accel, const Vector3d& w,
                            const Vector3d& dw) {
   const Matrix3d U = models::installation_matrix(c.install);
   Vector3d y = accel - c.accel_bias;
@@ -150,9 +150,9 @@ Vector3d compensated_force(const models::ImuParameters& c, const Vector3d& accel
   return U.inverse() * y;
 }
 
-NavState truth_nav(const Truth& t) { return {t.C_s_n, t.v_n, t.pos}; }
+static NavState truth_nav(const Truth& t) { return {t.C_s_n, t.v_n, t.pos}; }
 
-NavState nominal_nav(const Truth& t, const StateVec& dx) {
+static NavState nominal_nav(const Truth& t, const StateVec& dx) {
   NavState x = truth_nav(t);
   x.C_s_n = rotation::rotvec_to_matrix(-filter::seg<L::att>(dx)) * t.C_s_n;
   x.v_n += filter::seg<L::vel>(dx);
@@ -163,7 +163,7 @@ NavState nominal_nav(const Truth& t, const StateVec& dx) {
 }
 
 /// Left Jacobian of SO(3): d/dt exp([ψ]×) = [J_l(ψ) ψ̇]× exp([ψ]×).
-Matrix3d left_jacobian(const Vector3d& psi) {
+static Matrix3d left_jacobian(const Vector3d& psi) {
   const double a = psi.norm();
   const Matrix3d S = skew(psi);
   // series below 1e-4 rad: the next terms are below 1e-18
@@ -177,7 +177,7 @@ Matrix3d left_jacobian(const Vector3d& psi) {
 struct RadiiRates {
   double drm_dlat, drn_dlat;
 };
-RadiiRates radii_rates(double lat) {
+static RadiiRates radii_rates(double lat) {
   const double a = GeographicLib::Constants::WGS84_a(), f = GeographicLib::Constants::WGS84_f();
   const double e2 = f * (2.0 - f), s = std::sin(lat), c = std::cos(lat);
   const double W2 = 1.0 - e2 * s * s, W = std::sqrt(W2);
@@ -185,14 +185,14 @@ RadiiRates radii_rates(double lat) {
 }
 
 /// The exact nonlinear error rate δẋ at error δx (see the head of the file).
-StateVec error_rate(const Truth& t, const StateVec& dx) {
+static StateVec error_rate(const Truth& t, const StateVec& dx) {
   const NavState x = truth_nav(t);
   const NavRates r = nav_rates(x, t.w_is_s, t.f_s);
 
   const SensorOutputs s = sensor_outputs(t);
   const models::ImuParameters c = compensation(t, dx);
   const NavState xh = nominal_nav(t, dx);
-  const NavRates rh = nav_rates(xh, s.gyro - c.gyro_bias, compensated_force(c, s.accel, t.w_is_s, t.dw_is_s));
+  const NavRates rh = nav_rates(xh, (Matrix3d::Identity() + c.gyro_scale_misalignment).inverse() * (s.gyro - c.gyro_bias), compensated_force(c, s.accel, t.w_is_s, t.dw_is_s));
 
   StateVec d = StateVec::Zero();
   const Matrix3d E = xh.C_s_n * x.C_s_n.transpose();
@@ -213,7 +213,7 @@ StateVec error_rate(const Truth& t, const StateVec& dx) {
   return d;  // calibration rows stay zero: constants
 }
 
-filter::ErrorModelPoint model_point(const Truth& t) {
+static filter::ErrorModelPoint model_point(const Truth& t) {
   static thread_local filter::CompensationTerms terms;
   terms = filter::compensation_terms(t.imu);  // at δx = 0 the compensation equals the truth
   filter::ErrorModelPoint p;
@@ -225,8 +225,8 @@ filter::ErrorModelPoint model_point(const Truth& t) {
   return p;
 }
 
-StateMat analytic_F(const Truth& t) {
-  return filter::continuous_F(model_point(t), models::earth::local(t.pos.lat_rad, t.pos.height_m), t.v_n);
+static StateMat analytic_F(const Truth& t) {
+  return filter::continuous_F<L>(model_point(t), models::earth::local(t.pos.lat_rad, t.pos.height_m), t.v_n);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -259,6 +259,7 @@ class StateSampler {
     t.f_s = t.C_s_n.transpose() * -models::earth::gravity_n(t.pos.lat_rad, t.pos.height_m) + vector(0.05, 0.15);
     t.imu.gyro_bias = vector(0.005, 0.05) * units::kDegToRad / 3600.0;
     t.imu.accel_bias = vector(1e-4, 1e-3);
+    for (int i = 0; i < 9; ++i) t.imu.gyro_scale_misalignment(i / 3, i % 3) = signed_uniform(20.0, 200.0) * 1e-6;
     if (!ideal_installation) {
       models::InstallationAngles& a = t.imu.install;
       for (double* angle : {&a.beta_ax, &a.beta_ay, &a.alpha_ax, &a.alpha_ay, &a.delta_azx, &a.delta_azy})
@@ -276,23 +277,29 @@ class StateSampler {
 // Numerical Jacobians and the block comparison
 
 /// Per-state central-difference steps, of the size of each state (the brief's magnitudes).
-StateVec base_steps() {
+static StateVec base_steps() {
   StateVec s;
   const auto set = [&s](Block b, double v) { s.segment(b.idx, b.dof).setConstant(v); };
   set(L::att, 1e-6);
   set(L::vel, 1e-4);
   set(L::pos, 1.0);
-  set(L::gyro_bias, 1e-8);
-  set(L::accel_bias, 1e-5);
-  set(L::dbeta, 1e-6);
-  set(L::lever_y, 1e-4);
-  set(L::lever_z, 1e-4);
+  for (int k = 0; k < L::kCal; ++k) {
+    double step = 0.0;
+    switch (L::cal_states[static_cast<std::size_t>(k)].q) {
+      case filter::Quantity::GyroBias: step = 1e-7; break;  // above the rounding of ω̂ = Ĝ(ω̃ − ε̂) at |ω| ≈ 1 rad/s
+      case filter::Quantity::AccelBias: step = 1e-5; break;
+      case filter::Quantity::InstallAngle: step = 1e-6; break;
+      case filter::Quantity::LeverArm: step = 1e-4; break;
+      case filter::Quantity::GyroScale: step = 1e-6; break;
+    }
+    s[L::kNav + k] = step;
+  }
   return s;
 }
 
 /// Central differences, column by column: J_j = (g(+s_j e_j) − g(−s_j e_j)) / (2 s_j).
 template <int Rows>
-Eigen::Matrix<double, Rows, L::kSize> numerical_jacobian(const std::function<Eigen::Matrix<double, Rows, 1>(const StateVec&)>& g,
+static Eigen::Matrix<double, Rows, L::kSize> numerical_jacobian(const std::function<Eigen::Matrix<double, Rows, 1>(const StateVec&)>& g,
                                                          const StateVec& steps) {
   Eigen::Matrix<double, Rows, L::kSize> J;
   for (int j = 0; j < L::kSize; ++j) {
@@ -303,7 +310,7 @@ Eigen::Matrix<double, Rows, L::kSize> numerical_jacobian(const std::function<Eig
   return J;
 }
 
-StateMat numerical_F(const Truth& t, const StateVec& steps) {
+static StateMat numerical_F(const Truth& t, const StateVec& steps) {
   return numerical_jacobian<L::kSize>([&t](const StateVec& dx) { return error_rate(t, dx); }, steps);
 }
 
@@ -311,41 +318,41 @@ StateMat numerical_F(const Truth& t, const StateVec& steps) {
 /// between the ±s evaluations: rad/s for φ̇ (Earth and transport rates; the rounding of ω̂ − ω
 /// on the gyro columns is 1e-8 relative, inside kRelTol), m/s^2 for δv̇ (gravity, C f), m/s for
 /// δṗ; zero for the constant calibration states, whose analytic rows must be exactly zero.
-double row_scale(int block_index) {
-  constexpr std::array<double, 8> scale{1e-3, 20.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  return scale[static_cast<std::size_t>(block_index)];
+static double row_scale(int block_index) {
+  constexpr std::array<double, 3> scale{1e-3, 20.0, 10.0};
+  return block_index < 3 ? scale[static_cast<std::size_t>(block_index)] : 0.0;
 }
 
-constexpr double kRelTol = 1e-6;
-constexpr double kRoundoffFactor = 64.0;
+static constexpr double kRelTol = 1e-6;
+static constexpr double kRoundoffFactor = 64.0;
 
 /// Absolute floor of a block comparison: rounding of the row's quantities amplified by 1/(2s).
-double abs_floor(int row_block, int col_block, const StateVec& steps) {
+static double abs_floor(int row_block, int col_block, const StateVec& steps) {
   const Block c = L::blocks[static_cast<std::size_t>(col_block)];
   return kRoundoffFactor * kEps * row_scale(row_block) / steps[c.idx];
 }
 
 template <class M>
-Eigen::MatrixXd block_of(const M& m, Block r, Block c) {
+static Eigen::MatrixXd block_of(const M& m, Block r, Block c) {
   return m.block(r.idx, c.idx, r.dof, c.dof);
 }
 
-std::string pair_name(int i, int j) {
+static std::string pair_name(int i, int j) {
   return std::string(L::block_names[static_cast<std::size_t>(i)]) + " <- " +
          std::string(L::block_names[static_cast<std::size_t>(j)]);
 }
 
 /// Worst case over states, per block pair.
 struct BlockStats {
-  std::array<std::array<double, 8>, 8> rel{};   ///< max ‖ΔF‖/‖F_num‖ (where F_num ≠ 0)
-  std::array<std::array<double, 8>, 8> abs{};   ///< max ‖ΔF‖
-  std::array<std::array<double, 8>, 8> norm{};  ///< max ‖F_num‖
-  std::array<std::array<bool, 8>, 8> fail{};
+  std::array<std::array<double, kBlocks>, kBlocks> rel{};   ///< max ‖ΔF‖/‖F_num‖ (where F_num ≠ 0)
+  std::array<std::array<double, kBlocks>, kBlocks> abs{};   ///< max ‖ΔF‖
+  std::array<std::array<double, kBlocks>, kBlocks> norm{};  ///< max ‖F_num‖
+  std::array<std::array<bool, kBlocks>, kBlocks> fail{};
 
   void print(const char* title) const {
     std::printf("[measured] %s: worst over states, per block (row <- column)\n", title);
-    for (int i = 0; i < 8; ++i)
-      for (int j = 0; j < 8; ++j)
+    for (int i = 0; i < kBlocks; ++i)
+      for (int j = 0; j < kBlocks; ++j)
         if (norm[i][j] > 0.0 || abs[i][j] > 0.0 || fail[i][j])
           std::printf("  %-26s |F| %.3e  rel err %.2e  abs err %.2e%s\n", pair_name(i, j).c_str(), norm[i][j],
                       rel[i][j], abs[i][j], fail[i][j] ? "  FAIL" : "");
@@ -354,10 +361,10 @@ struct BlockStats {
 };
 
 /// Compare every block of `test` with `reference`: ‖Δ‖ ≤ rel_tol·‖reference‖ + floor.
-void compare_blocks(const StateMat& test, const StateMat& reference, const StateVec& steps, double rel_tol,
+static void compare_blocks(const StateMat& test, const StateMat& reference, const StateVec& steps, double rel_tol,
                     const std::string& what, BlockStats& stats) {
-  for (int i = 0; i < 8; ++i)
-    for (int j = 0; j < 8; ++j) {
+  for (int i = 0; i < kBlocks; ++i)
+    for (int j = 0; j < kBlocks; ++j) {
       const Block r = L::blocks[static_cast<std::size_t>(i)], c = L::blocks[static_cast<std::size_t>(j)];
       const double ref = block_of(reference, r, c).norm();
       const double err = (block_of(test, r, c) - block_of(reference, r, c)).norm();
@@ -378,7 +385,7 @@ void compare_blocks(const StateMat& test, const StateMat& reference, const State
 
 /// The analytic F of random states against the numerical Jacobian of the nonlinear model,
 /// after checking that the numerical Jacobian is converged (steps s and s/4 agree).
-BlockStats check_against_nonlinear_model(unsigned seed, bool ideal_installation) {
+static BlockStats check_against_nonlinear_model(unsigned seed, bool ideal_installation) {
   StateSampler sampler(seed);
   const StateVec steps = base_steps();
   BlockStats analytic, convergence;
@@ -393,12 +400,17 @@ BlockStats check_against_nonlinear_model(unsigned seed, bool ideal_installation)
   return analytic;
 }
 
+};  // struct Checks
+
 // ---------------------------------------------------------------------------------------------
 
+using Paper = Checks<filter::PaperLayout>;
+using Full = Checks<filter::FullLayout>;
+
 TEST(ErrorModel, NonlinearModelIsAtRestAtZeroError) {
-  StateSampler sampler(7);
+  Paper::StateSampler sampler(7);
   for (int k = 0; k < 5; ++k) {
-    const StateVec d = error_rate(sampler.truth(), StateVec::Zero());
+    const Full::StateVec d = Full::error_rate(sampler.truth(), Full::StateVec::Zero());
     EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-14) << d.transpose();
   }
 }
@@ -406,7 +418,7 @@ TEST(ErrorModel, NonlinearModelIsAtRestAtZeroError) {
 TEST(ErrorModel, RadiiRatesMatchTheEarthModel) {
   for (double lat_deg : {-55.0, -20.0, 10.0, 34.0, 60.0}) {
     const double lat = lat_deg * units::kDegToRad, dl = 1e-4;
-    const RadiiRates r = radii_rates(lat);
+    const Paper::RadiiRates r = Paper::radii_rates(lat);
     const double drm = (models::earth::radius_meridian(lat + dl) - models::earth::radius_meridian(lat - dl)) / (2 * dl);
     const double drn = (models::earth::radius_transverse(lat + dl) - models::earth::radius_transverse(lat - dl)) / (2 * dl);
     EXPECT_NEAR(r.drm_dlat, drm, 1e-6 * std::abs(drm) + 1e-3);
@@ -415,7 +427,13 @@ TEST(ErrorModel, RadiiRatesMatchTheEarthModel) {
 }
 
 TEST(ErrorModel, EveryBlockOfTheAnalyticFMatchesTheNonlinearModelAtRandomRotatingStates) {
-  check_against_nonlinear_model(20150101u, false).print("analytic F vs nonlinear model");
+  Paper::check_against_nonlinear_model(20150101u, false).print("analytic F vs nonlinear model");
+}
+
+// The full layout (all six installation angles, seven lever-arm components, K_g): every block of
+// its F against the same nonlinear model, with a gyro scale/misalignment of 20–200 ppm in the truth.
+TEST(ErrorModel, EveryBlockOfTheFullLayoutsFMatchesTheNonlinearModel) {
+  Full::check_against_nonlinear_model(20150102u, false).print("full layout: analytic F vs nonlinear model");
 }
 
 // Diagnostic companion of the test above (not a replacement): with all six installation angles
@@ -423,7 +441,8 @@ TEST(ErrorModel, EveryBlockOfTheAnalyticFMatchesTheNonlinearModelAtRandomRotatin
 // the terms continuous_F leaves out vanish, and every block must match. A failure above with a
 // pass here localizes a discrepancy in the installation/lever-arm cross terms of the δv̇ row.
 TEST(ErrorModel, EveryBlockMatchesWhenTheInstallationIsIdeal) {
-  check_against_nonlinear_model(42u, true).print("analytic F vs nonlinear model, ideal installation");
+  Paper::check_against_nonlinear_model(42u, true).print("analytic F vs nonlinear model, ideal installation");
+  Full::check_against_nonlinear_model(43u, true).print("full layout, ideal installation");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -446,53 +465,52 @@ struct Trajectory {
   }
 };
 
-filter::RotatingBlocks rotating_blocks_of(const StateMat& F) {
-  filter::RotatingBlocks b;
-  b.C_gyro = -filter::blk<L::att, L::gyro_bias>(F);
-  b.C_accel = filter::blk<L::vel, L::accel_bias>(F);
+template <class L>
+filter::RotatingBlocksT<L> rotating_blocks_of(const filter::StateMatrix<L>& F) {
+  filter::RotatingBlocksT<L> b;
   b.f_n_cross = filter::blk<L::vel, L::att>(F);
-  b.dbeta = filter::blk<L::vel, L::dbeta>(F);
-  b.lever_y = filter::blk<L::vel, L::lever_y>(F);
-  b.lever_z = filter::blk<L::vel, L::lever_z>(F);
+  b.cal.template topRows<3>() = F.template block<3, L::kCal>(L::att.idx, L::kNav);
+  b.cal.template bottomRows<3>() = F.template block<3, L::kCal>(L::vel.idx, L::kNav);
   return b;
 }
 
-filter::RotatingBlocks weighted_sum(const filter::RotatingBlocks& a, double wa, const filter::RotatingBlocks& b,
-                                    double wb) {
-  filter::RotatingBlocks s;
-  s.C_gyro = wa * a.C_gyro + wb * b.C_gyro;
-  s.C_accel = wa * a.C_accel + wb * b.C_accel;
+template <class L>
+filter::RotatingBlocksT<L> weighted_sum(const filter::RotatingBlocksT<L>& a, double wa, const filter::RotatingBlocksT<L>& b,
+                                        double wb) {
+  filter::RotatingBlocksT<L> s;
   s.f_n_cross = wa * a.f_n_cross + wb * b.f_n_cross;
-  s.dbeta = wa * a.dbeta + wb * b.dbeta;
-  s.lever_y = wa * a.lever_y + wb * b.lever_y;
-  s.lever_z = wa * a.lever_z + wb * b.lever_z;
+  s.cal = wa * a.cal + wb * b.cal;
   return s;
 }
 
-double max_abs(const filter::RotatingBlocks& a) {
-  return std::max({a.C_gyro.cwiseAbs().maxCoeff(), a.C_accel.cwiseAbs().maxCoeff(), a.f_n_cross.cwiseAbs().maxCoeff(), a.dbeta.cwiseAbs().maxCoeff(),
-                   a.lever_y.cwiseAbs().maxCoeff(), a.lever_z.cwiseAbs().maxCoeff()});
+template <class L>
+double max_abs(const filter::RotatingBlocksT<L>& a) {
+  return std::max(a.f_n_cross.cwiseAbs().maxCoeff(), a.cal.cwiseAbs().maxCoeff());
 }
 
-double max_abs_difference(const filter::RotatingBlocks& a, const filter::RotatingBlocks& b) {
+template <class L>
+double max_abs_difference(const filter::RotatingBlocksT<L>& a, const filter::RotatingBlocksT<L>& b) {
   return max_abs(weighted_sum(a, 1.0, b, -1.0));
 }
 
 /// Composite Simpson of the rotating blocks of continuous_F over [0, T] with n (even) intervals.
-filter::RotatingBlocks simpson_of_F(const Trajectory& tr, const models::earth::Local& e, const Vector3d& v,
-                                    double T, int n) {
-  filter::RotatingBlocks sum;
+template <class L>
+filter::RotatingBlocksT<L> simpson_of_F(const Trajectory& tr, const models::earth::Local& e, const Vector3d& v,
+                                        double T, int n) {
+  filter::RotatingBlocksT<L> sum;
   sum.set_zero();
   const double h = T / n;
   for (int k = 0; k <= n; ++k) {
     const double w = (k == 0 || k == n) ? 1.0 : (k % 2 == 1 ? 4.0 : 2.0);
-    sum = weighted_sum(sum, 1.0, rotating_blocks_of(filter::continuous_F(tr.at(k * h), e, v)), w * h / 3.0);
+    sum = weighted_sum(sum, 1.0, rotating_blocks_of<L>(filter::continuous_F<L>(tr.at(k * h), e, v)), w * h / 3.0);
   }
   return sum;
 }
 
-TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
-  StateSampler sampler(3);
+template <class L>
+void check_accumulation() {
+  using StateMat = filter::StateMatrix<L>;
+  Paper::StateSampler sampler(3);
   const models::earth::Local e = models::earth::local(34.0 * units::kDegToRad, 50.0);
   const Vector3d v = Vector3d::Zero();
   const Trajectory tr{rotation::rotvec_to_matrix(sampler.vector(0.5, 3.0)), sampler.vector(1.0, 1.0),
@@ -503,45 +521,52 @@ TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
 
   // sample-by-sample sums at the interval midpoints (the midpoint rule): second-order
   // convergence to the integral, here taken as Simpson's rule of continuous_F on a finer grid
-  const filter::RotatingBlocks integral = simpson_of_F(tr, e, v, T, 4 * n);
+  const filter::RotatingBlocksT<L> integral = simpson_of_F<L>(tr, e, v, T, 4 * n);
   const auto midpoint_error = [&](int intervals) {
-    filter::RotatingBlocks acc;
+    filter::RotatingBlocksT<L> acc;
     acc.set_zero();
     const double h = T / intervals;
     for (int k = 0; k < intervals; ++k) acc.accumulate(tr.at((k + 0.5) * h), h);
     return max_abs_difference(acc, integral);
   };
   const double err_n = midpoint_error(n), err_2n = midpoint_error(2 * n);
-  std::printf("[measured] accumulate (midpoint) vs Simpson of continuous_F over %.1f s: %.2e at dt %.3f s, "
-              "%.2e at dt/2 (ratio %.2f)\n", T, err_n, dt, err_2n, err_n / err_2n);
+  std::printf("[measured] %s layout: accumulate (midpoint) vs Simpson of continuous_F over %.1f s: %.2e at dt %.3f s, "
+              "%.2e at dt/2 (ratio %.2f)\n", std::string(L::name).c_str(), T, err_n, dt, err_2n, err_n / err_2n);
   EXPECT_NEAR(err_n / err_2n, 4.0, 0.2);
   EXPECT_LT(err_2n, 1e-5 * max_abs(integral));
 
   // weights dt/2, dt, …, dt/2 make the accumulation the trapezoid of continuous_F exactly
-  filter::RotatingBlocks trap_acc, trap_F;
+  filter::RotatingBlocksT<L> trap_acc, trap_F;
   trap_acc.set_zero();
   trap_F.set_zero();
   for (int k = 0; k <= n; ++k) {
     const double w = (k == 0 || k == n) ? 0.5 * dt : dt;
     trap_acc.accumulate(tr.at(k * dt), w);
-    trap_F = weighted_sum(trap_F, 1.0, rotating_blocks_of(filter::continuous_F(tr.at(k * dt), e, v)), w);
+    trap_F = weighted_sum(trap_F, 1.0, rotating_blocks_of<L>(filter::continuous_F<L>(tr.at(k * dt), e, v)), w);
   }
   EXPECT_LT(max_abs_difference(trap_acc, trap_F), 1e-13);
 
   // assemble(slow, ∫rot, T) is ∫F dt for a constant position and velocity
-  filter::NavRows A_top;
-  filter::assemble(filter::slow_blocks(e, v), trap_acc, T, A_top);
+  filter::NavRowsT<L> A_top;
+  filter::assemble<L>(filter::slow_blocks(e, v), trap_acc, T, A_top);
   StateMat A = StateMat::Zero();
-  A.topRows<L::kNav>() = A_top;
+  A.template topRows<L::kNav>() = A_top;
   StateMat F_trap = StateMat::Zero();
   for (int k = 0; k <= n; ++k)
-    F_trap += ((k == 0 || k == n) ? 0.5 * dt : dt) * filter::continuous_F(tr.at(k * dt), e, v);
+    F_trap += ((k == 0 || k == n) ? 0.5 * dt : dt) * filter::continuous_F<L>(tr.at(k * dt), e, v);
   EXPECT_LT((A - F_trap).cwiseAbs().maxCoeff(), 1e-13);
+}
+
+TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
+  check_accumulation<filter::PaperLayout>();
+  check_accumulation<filter::FullLayout>();
 }
 
 // ---------------------------------------------------------------------------------------------
 // Measurement models
 
+using L = filter::PaperLayout;
+using StateVec = Paper::StateVec;
 using Meas = Eigen::Matrix<double, 3, 1>;
 using MeasJacobian = Eigen::Matrix<double, 3, L::kSize>;
 
@@ -556,12 +581,12 @@ using MeasurementModel = std::function<Meas(const Truth&, const StateVec&)>;
 /// The numerical Jacobian of z(δx) at random states (at rest when `at_rest`) is the selector of b.
 /// `tol` covers the rounding of z itself amplified by 1/(2s).
 void expect_jacobian_is_selector(const MeasurementModel& z, bool at_rest, Block b, double tol, const char* name) {
-  StateSampler sampler(11);
+  Paper::StateSampler sampler(11);
   double worst = 0.0;
   for (int k = 0; k < 5; ++k) {
     Truth t = sampler.truth();
     if (at_rest) t.v_n.setZero();
-    const MeasJacobian H = numerical_jacobian<3>([&](const StateVec& dx) { return z(t, dx); }, base_steps());
+    const MeasJacobian H = Paper::numerical_jacobian<3>([&](const StateVec& dx) { return z(t, dx); }, Paper::base_steps());
     const double err = (H - selector(b)).cwiseAbs().maxCoeff();
     worst = std::max(worst, err);
     EXPECT_LT(err, tol) << name << ", state " << k << ":\n" << H;
@@ -571,7 +596,7 @@ void expect_jacobian_is_selector(const MeasurementModel& z, bool at_rest, Block 
 
 // z = v̂, the computed velocity of O (the true one is zero at rest)
 TEST(ErrorModel, ZuptMeasurementJacobianSelectsTheVelocityError) {
-  expect_jacobian_is_selector([](const Truth& t, const StateVec& dx) -> Meas { return nominal_nav(t, dx).v_n; },
+  expect_jacobian_is_selector([](const Truth& t, const StateVec& dx) -> Meas { return Paper::nominal_nav(t, dx).v_n; },
                               true, L::vel, 1e-12, "ZUPT");
 }
 
@@ -579,13 +604,13 @@ TEST(ErrorModel, ZuptMeasurementJacobianSelectsTheVelocityError) {
 TEST(ErrorModel, KnownPositionMeasurementJacobianSelectsThePositionError) {
   const auto z = [](const Truth& t, const StateVec& dx) -> Meas {
     const GeographicLib::LocalCartesian site(t.pos.lat_rad / units::kDegToRad, t.pos.lon_rad / units::kDegToRad, t.pos.height_m);
-    const models::Geodetic p = nominal_nav(t, dx).pos;
+    const models::Geodetic p = Paper::nominal_nav(t, dx).pos;
     Meas enu;
     site.Forward(p.lat_rad / units::kDegToRad, p.lon_rad / units::kDegToRad, p.height_m, enu.x(), enu.y(), enu.z());
     return enu;
   };
   // LocalCartesian works through geocentric coordinates: rounding ~ ε·R_earth per evaluation
-  const double rounding = kRoundoffFactor * kEps * models::earth::equatorial_radius() / (2.0 * base_steps()[L::pos.idx]);
+  const double rounding = Paper::kRoundoffFactor * kEps * models::earth::equatorial_radius() / (2.0 * Paper::base_steps()[L::pos.idx]);
   expect_jacobian_is_selector(z, false, L::pos, 1e-9 + rounding, "known position (ENU of p-hat at the site)");
 }
 
