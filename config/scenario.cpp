@@ -134,6 +134,7 @@ using Names = std::initializer_list<std::pair<const char*, E>>;
 const Names<rotation::Axis> kAxes = {{"x", rotation::Axis::X}, {"z", rotation::Axis::Z}};
 const Names<nav::VerticalChannel::Mode> kVerticalModes = {
     {"reference_height", nav::VerticalChannel::Mode::ReferenceHeight}, {"free", nav::VerticalChannel::Mode::Free}};
+const Names<filter::LayoutKind> kLayouts = {{"paper", filter::LayoutKind::Paper}, {"full", filter::LayoutKind::Full}, {"full_gyro_scale", filter::LayoutKind::FullGyroScale}};
 constexpr const char* kXyz[] = {"x", "y", "z"};
 constexpr int kMaxTimes = 100000;  ///< bound on `times`, against a typo expanding into billions of segments
 
@@ -216,6 +217,7 @@ void scenario_schema(V& v, Scenario& s) {
   });
   v.section("filter", [&](V& r) {
     filter::FilterConfig& f = s.filter;
+    r.choice("layout", f.layout, kLayouts);
     r.num("propagation_rate_hz", f.propagation_rate_hz, 1.0, kRateHz);
     r.num("zupt_rate_hz", f.zupt_rate_hz, 1.0, kRateHz);
     r.num("zupt_sigma_mm_s", f.zupt_sigma_m_s, units::kMmToM, within(1e-6, 1e6));
@@ -234,6 +236,8 @@ void scenario_schema(V& v, Scenario& s) {
       i.vec("accel_bias_ug", is.accel_bias, units::kMicroGToMPerS2, within(1e-3, 1e5));
       i.num("dbeta_arcsec", is.dbeta, units::kArcsecToRad, within(1e-3, 3600.0));
       i.num("lever_arm_mm", is.lever_arm, units::kMmToM, within(1e-3, 1000.0));
+      i.num("install_angle_arcsec", is.install_angle, units::kArcsecToRad, within(1e-3, 3600.0, "alpha_ax, alpha_ay, delta_azx, delta_azy (layout full)"));
+      i.num("gyro_scale_ppm", is.gyro_scale, units::kPpmToRatio, within(1e-3, 1e5, "every entry of K_g (layout full)"));
     });
   });
 }

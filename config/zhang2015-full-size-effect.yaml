@@ -77,6 +77,7 @@ nav:
   initial:
     attitude_error_arcsec: [5, -4, 30]
 filter:                     # the online calibration filter, tuned to the noise above
+  layout: full              # all six installation angles and seven lever-arm components (config/README.md)
   propagation_rate_hz: 10
   zupt_rate_hz: 10
   zupt_sigma_mm_s: 0.001     # the base is still: the ZUPT itself is exact; VRW between ZUPTs is 0.025 mm/s
@@ -94,3 +95,5 @@ filter:                     # the online calibration filter, tuned to the noise 
     accel_bias_ug: [100, 100, 100]
     dbeta_arcsec: 30
     lever_arm_mm: 30
+    install_angle_arcsec: 30
+    gyro_scale_ppm: 100        # used by layout full_gyro_scale only

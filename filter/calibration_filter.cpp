@@ -158,7 +158,10 @@ void push_or_throw(CalibrationFilterT<L>& f, const models::ImuSample& sample) {
 namespace {
 const FilterConfig& validated(const FilterConfig& cfg, LayoutKind kind) {
   validate(cfg);
-  if (cfg.layout != kind) throw std::invalid_argument("filter: the configuration's layout is not this filter's");
+  if (cfg.layout != kind)
+    throw std::invalid_argument(std::string("filter: the configuration asks for layout '") +
+                                std::string(layout_name(cfg.layout)) + "', this filter has layout '" +
+                                std::string(layout_name(kind)) + "' (filter.layout)");
   return cfg;
 }
 }  // namespace
@@ -486,7 +489,7 @@ template <class A, Is<FilterConfig> T> void io(A& a, T& c) {
 
 // the largest valid value of each serialized enum
 constexpr std::uint8_t enum_max(nav::VerticalChannel::Mode) { return static_cast<std::uint8_t>(nav::VerticalChannel::Mode::Free); }
-constexpr std::uint8_t enum_max(LayoutKind) { return static_cast<std::uint8_t>(LayoutKind::Full); }
+constexpr std::uint8_t enum_max(LayoutKind) { return static_cast<std::uint8_t>(LayoutKind::FullGyroScale); }
 constexpr std::uint8_t enum_max(HealthStage) { return static_cast<std::uint8_t>(HealthStage::PositionFix); }
 
 class Writer {
@@ -653,6 +656,7 @@ CalibrationFilterT<L> CalibrationFilterT<L>::restore(const FilterConfig& cfg, st
   template void apply_correction<Lay>(const StateVector<Lay>&, nav::NavState&, models::ImuParameters&);
 RINS_FILTER_LAYOUT(PaperLayout)
 RINS_FILTER_LAYOUT(FullLayout)
+RINS_FILTER_LAYOUT(FullGyroScaleLayout)
 #undef RINS_FILTER_LAYOUT
 
 }  // namespace rins::filter

@@ -156,6 +156,7 @@ StateMatrix<L> continuous_F(const ErrorModelPoint& p, const models::earth::Local
                                               const Eigen::Vector3d&);
 RINS_ERROR_MODEL_LAYOUT(PaperLayout)
 RINS_ERROR_MODEL_LAYOUT(FullLayout)
+RINS_ERROR_MODEL_LAYOUT(FullGyroScaleLayout)
 #undef RINS_ERROR_MODEL_LAYOUT
 
 }  // namespace rins::filter

@@ -48,7 +48,9 @@ void ErrorStepBuilderT<L>::build(const models::earth::Local& e, const Eigen::Vec
 
 template struct ErrorStepT<PaperLayout>;
 template struct ErrorStepT<FullLayout>;
+template struct ErrorStepT<FullGyroScaleLayout>;
 template class ErrorStepBuilderT<PaperLayout>;
 template class ErrorStepBuilderT<FullLayout>;
+template class ErrorStepBuilderT<FullGyroScaleLayout>;
 
 }  // namespace rins::filter

@@ -6,9 +6,11 @@
 // models::ImuParameters, to its σ, its noise and its column of F). Two layouts exist:
 //   PaperLayout  (21 states, `filter.layout: paper`): Δβ_ax, Δβ_ay and the y, z lever arms of the
 //                y and z accelerometers, the paper's calibration;
-//   FullLayout   (37 states, `filter.layout: full`): all six installation angles, the lever-arm
-//                components the gimbal rotations about X and Z can excite (x accelerometer: x, y;
-//                y: x, y, z; z: y, z) and the gyro scale-factor/misalignment matrix K_g.
+//   FullLayout   (28 states, `filter.layout: full`): all six installation angles and the
+//                lever-arm components the gimbal rotations about X and Z can excite (x
+//                accelerometer: x, y; y: x, y, z; z: y, z);
+//   FullGyroScaleLayout (37 states, `filter.layout: full_gyro_scale`): the full layout and the
+//                gyro scale-factor/misalignment matrix K_g, a switchable sub-block.
 // The navigation and sensor-bias blocks are common to both, at the same offsets.
 
 #include <array>
@@ -41,7 +43,7 @@ struct CalState {
 };
 
 /// The selectable layouts (scenario key filter.layout).
-enum class LayoutKind : std::uint8_t { Paper, Full };
+enum class LayoutKind : std::uint8_t { Paper, Full, FullGyroScale };
 
 /// The paper's layout, in this order. The navigation blocks come first (kNav states), the
 /// calibration blocks after them.
@@ -75,7 +77,8 @@ struct PaperLayout {
       {Quantity::LeverArm, 1, 1}, {Quantity::LeverArm, 1, 2}, {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2}}};
 };
 
-/// The full systematic layout.
+/// The full systematic layout: the paper's plus every installation angle and every lever-arm
+/// component the rotations about X and Z excite.
 struct FullLayout {
   static constexpr LayoutKind kind = LayoutKind::Full;
   static constexpr std::string_view name = "full";
@@ -88,6 +91,42 @@ struct FullLayout {
   static constexpr Block lever_x{21, 2};     ///< r_x·e_x, r_x·e_y, m
   static constexpr Block lever_y{23, 3};     ///< r_y·e_x, r_y·e_y, r_y·e_z, m
   static constexpr Block lever_z{26, 2};     ///< r_z·e_y, r_z·e_z, m
+
+  static constexpr std::array<Block, 9> blocks{att, vel, pos, gyro_bias, accel_bias, install, lever_x, lever_y, lever_z};
+  static constexpr std::array<std::string_view, 9> block_names{
+      "attitude", "velocity", "position", "gyro_bias", "accel_bias", "installation", "lever_arm_x", "lever_arm_y",
+      "lever_arm_z"};
+  static constexpr int kSize = lever_z.end();
+  static constexpr int kNav = pos.end();
+  static constexpr int kCal = kSize - kNav;
+  static constexpr std::array<std::string_view, kSize> state_names{
+      "phi_e", "phi_n", "phi_u", "dv_e", "dv_n", "dv_u", "dp_e", "dp_n", "dp_u",
+      "gyro_bias_x", "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "accel_bias_z",
+      "dbeta_ax", "dbeta_ay", "alpha_ax", "alpha_ay", "delta_azx", "delta_azy",
+      "lever_x_x", "lever_x_y", "lever_y_x", "lever_y_y", "lever_y_z", "lever_z_y", "lever_z_z"};
+  static constexpr std::array<CalState, kCal> cal_states{{
+      {Quantity::GyroBias, 0}, {Quantity::GyroBias, 1}, {Quantity::GyroBias, 2},
+      {Quantity::AccelBias, 0}, {Quantity::AccelBias, 1}, {Quantity::AccelBias, 2},
+      {Quantity::InstallAngle, 0}, {Quantity::InstallAngle, 1}, {Quantity::InstallAngle, 2},
+      {Quantity::InstallAngle, 3}, {Quantity::InstallAngle, 4}, {Quantity::InstallAngle, 5},
+      {Quantity::LeverArm, 0, 0}, {Quantity::LeverArm, 0, 1},
+      {Quantity::LeverArm, 1, 0}, {Quantity::LeverArm, 1, 1}, {Quantity::LeverArm, 1, 2},
+      {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2}}};
+};
+
+/// The full layout with the gyro scale-factor/misalignment sub-block K_g added.
+struct FullGyroScaleLayout {
+  static constexpr LayoutKind kind = LayoutKind::FullGyroScale;
+  static constexpr std::string_view name = "full_gyro_scale";
+  static constexpr Block att{0, 3};
+  static constexpr Block vel{3, 3};
+  static constexpr Block pos{6, 3};
+  static constexpr Block gyro_bias{9, 3};
+  static constexpr Block accel_bias{12, 3};
+  static constexpr Block install{15, 6};
+  static constexpr Block lever_x{21, 2};
+  static constexpr Block lever_y{23, 3};
+  static constexpr Block lever_z{26, 2};
   static constexpr Block gyro_scale{28, 9};  ///< K_g row by row (xx, xy, xz, yx, …), dimensionless
 
   static constexpr std::array<Block, 10> blocks{att, vel, pos, gyro_bias, accel_bias, install, lever_x, lever_y, lever_z, gyro_scale};
@@ -97,24 +136,21 @@ struct FullLayout {
   static constexpr int kSize = gyro_scale.end();
   static constexpr int kNav = pos.end();
   static constexpr int kCal = kSize - kNav;
-  static constexpr std::array<std::string_view, kSize> state_names{
-      "phi_e", "phi_n", "phi_u", "dv_e", "dv_n", "dv_u", "dp_e", "dp_n", "dp_u",
-      "gyro_bias_x", "gyro_bias_y", "gyro_bias_z", "accel_bias_x", "accel_bias_y", "accel_bias_z",
-      "dbeta_ax", "dbeta_ay", "alpha_ax", "alpha_ay", "delta_azx", "delta_azy",
-      "lever_x_x", "lever_x_y", "lever_y_x", "lever_y_y", "lever_y_z", "lever_z_y", "lever_z_z",
-      "gyro_scale_xx", "gyro_scale_xy", "gyro_scale_xz", "gyro_scale_yx", "gyro_scale_yy", "gyro_scale_yz",
-      "gyro_scale_zx", "gyro_scale_zy", "gyro_scale_zz"};
-  static constexpr std::array<CalState, kCal> cal_states{{
-      {Quantity::GyroBias, 0}, {Quantity::GyroBias, 1}, {Quantity::GyroBias, 2},
-      {Quantity::AccelBias, 0}, {Quantity::AccelBias, 1}, {Quantity::AccelBias, 2},
-      {Quantity::InstallAngle, 0}, {Quantity::InstallAngle, 1}, {Quantity::InstallAngle, 2},
-      {Quantity::InstallAngle, 3}, {Quantity::InstallAngle, 4}, {Quantity::InstallAngle, 5},
-      {Quantity::LeverArm, 0, 0}, {Quantity::LeverArm, 0, 1},
-      {Quantity::LeverArm, 1, 0}, {Quantity::LeverArm, 1, 1}, {Quantity::LeverArm, 1, 2},
-      {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2},
-      {Quantity::GyroScale, 0, 0}, {Quantity::GyroScale, 0, 1}, {Quantity::GyroScale, 0, 2},
-      {Quantity::GyroScale, 1, 0}, {Quantity::GyroScale, 1, 1}, {Quantity::GyroScale, 1, 2},
-      {Quantity::GyroScale, 2, 0}, {Quantity::GyroScale, 2, 1}, {Quantity::GyroScale, 2, 2}}};
+  static constexpr std::array<std::string_view, kSize> state_names = [] {
+    std::array<std::string_view, kSize> n{};
+    for (int k = 0; k < FullLayout::kSize; ++k) n[static_cast<std::size_t>(k)] = FullLayout::state_names[static_cast<std::size_t>(k)];
+    constexpr std::array<std::string_view, 9> kg{"gyro_scale_xx", "gyro_scale_xy", "gyro_scale_xz",
+                                                 "gyro_scale_yx", "gyro_scale_yy", "gyro_scale_yz",
+                                                 "gyro_scale_zx", "gyro_scale_zy", "gyro_scale_zz"};
+    for (int k = 0; k < 9; ++k) n[static_cast<std::size_t>(FullLayout::kSize + k)] = kg[static_cast<std::size_t>(k)];
+    return n;
+  }();
+  static constexpr std::array<CalState, kCal> cal_states = [] {
+    std::array<CalState, kCal> c{};
+    for (int k = 0; k < FullLayout::kCal; ++k) c[static_cast<std::size_t>(k)] = FullLayout::cal_states[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 9; ++k) c[static_cast<std::size_t>(FullLayout::kCal + k)] = {Quantity::GyroScale, k / 3, k % 3};
+    return c;
+  }();
 };
 
 /// The layout of the shipped default scenario and of the code that has not been made
@@ -145,7 +181,8 @@ constexpr bool common_head() {
 }
 static_assert(contiguous<PaperLayout>() && common_head<PaperLayout>(), "PaperLayout blocks must tile the state");
 static_assert(contiguous<FullLayout>() && common_head<FullLayout>(), "FullLayout blocks must tile the state");
-static_assert(PaperLayout::kSize == 21 && FullLayout::kSize == 37);
+static_assert(contiguous<FullGyroScaleLayout>() && common_head<FullGyroScaleLayout>(), "FullGyroScaleLayout blocks must tile the state");
+static_assert(PaperLayout::kSize == 21 && FullLayout::kSize == 28 && FullGyroScaleLayout::kSize == 37);
 
 template <class Layout>
 using StateVector = Eigen::Matrix<double, Layout::kSize, 1>;
@@ -166,8 +203,17 @@ auto blk(M& m) {
 /// Calls f(Layout{}) with the layout of `kind`: the one runtime switch between layouts.
 template <class F>
 decltype(auto) with_layout(LayoutKind kind, F&& f) {
-  if (kind == LayoutKind::Full) return f(FullLayout{});
+  switch (kind) {
+    case LayoutKind::Full: return f(FullLayout{});
+    case LayoutKind::FullGyroScale: return f(FullGyroScaleLayout{});
+    case LayoutKind::Paper: break;
+  }
   return f(PaperLayout{});
+}
+
+/// The scenario name of a layout ("paper", "full", "full_gyro_scale").
+inline std::string_view layout_name(LayoutKind kind) {
+  return with_layout(kind, []<class L>(L) { return L::name; });
 }
 
 }  // namespace rins::filter

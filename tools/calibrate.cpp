@@ -14,20 +14,21 @@
 namespace rins::tools {
 namespace {
 
-using L = filter::DefaultLayout;
-
 /// DIR/states.csv: the filter's state history, decimated to a rate (the last sample always).
+template <class L>
 class StatesWriter {
+  using Filter = filter::CalibrationFilterT<L>;
+
  public:
   StatesWriter(const std::string& path, bool with_truth, double rate_hz, const models::ImuParameters& prior)
-      : csv_(path, states_columns(with_truth)),
+      : csv_(path, states_columns(with_truth, L::kind)),
         with_truth_(with_truth),
         period_(rate_hz > 0.0 ? 1.0 / rate_hz : 0.0),
         prior_(prior),
         row_(csv_.num_columns()) {}
 
   /// Writes a row for the filter's current sample if one is due.
-  void offer(const filter::CalibrationFilter& f, const filter::CalibrationTruth* truth,
+  void offer(const Filter& f, const filter::CalibrationTruth* truth,
              const models::TruthState* state) {
     const double t = f.nav_state().t;
     if (!written_) t0_ = t;
@@ -39,17 +40,17 @@ class StatesWriter {
     k_ = period_ > 0.0 ? static_cast<std::uint64_t>(std::floor((t - t0_) / period_ + 1e-6)) + 1 : 0;
   }
   /// Writes the last sample if it was passed over, and closes the file.
-  void finish(const filter::CalibrationFilter& f, const filter::CalibrationTruth* truth,
+  void finish(const Filter& f, const filter::CalibrationTruth* truth,
               const models::TruthState* state) {
     if (pending_) write(f, truth, state);
     csv_.close();
   }
 
  private:
-  void write(const filter::CalibrationFilter& f, const filter::CalibrationTruth* truth,
+  void write(const Filter& f, const filter::CalibrationTruth* truth,
              const models::TruthState* state) {
-    const filter::Estimate e = f.estimate();
-    filter::Vector nav_error = filter::Vector::Zero();  // of the filter's best navigation estimate
+    const filter::EstimateT<L> e = f.estimate();
+    filter::StateVector<L> nav_error = filter::StateVector<L>::Zero();  // of the filter's best navigation estimate
     if (state != nullptr) {
       const NavErrors n = nav_errors(f.nav_state(), *state);
       filter::seg<L::att>(nav_error) = n.phi_n;
@@ -57,9 +58,9 @@ class StatesWriter {
       filter::seg<L::pos>(nav_error) = n.dp_n;
       nav_error -= e.error_state;  // open loop: the solution corrected by δx
     }
-    const filter::CalibrationVector est = filter::estimated_residual(e, prior_);
-    const filter::CalibrationVector tru =
-        truth != nullptr ? filter::true_residual(*truth, prior_) : filter::CalibrationVector::Zero();
+    const filter::CalibrationVectorT<L> est = filter::estimated_residual(e, prior_);
+    const filter::CalibrationVectorT<L> tru =
+        truth != nullptr ? filter::true_residual<L>(*truth, prior_) : filter::CalibrationVectorT<L>::Zero();
     std::size_t k = 0;
     row_[k++] = e.t;
     for (int i = 0; i < L::kSize; ++i) {
@@ -90,13 +91,14 @@ class StatesWriter {
 /// the solution has diverged, tools/finite.hpp). The embedded engine keeps running and counts
 /// such failures (FilterStats::health_failures); a calibration run stops at the first one, since
 /// nothing after it can be trusted.
-void check_filter_health(const filter::CalibrationFilter& f, filter::PushStatus status, const SampleStream& stream) {
+template <class Filter>
+void check_filter_health(const Filter& f, filter::PushStatus status, const SampleStream& stream) {
   const char* who = "calibration filter";
   if (status == filter::PushStatus::CovarianceUnhealthy)
     stream.fail_numerical(who, f.health_message() + ": the covariance is no longer positive definite; look at the "
                                "filter's initial_sigma and noise values in the scenario and at this sample");
   check_navigation(f.nav_state(), stream, who);
-  const filter::Estimate e = f.estimate();
+  const auto e = f.estimate();
   if (!e.error_state.allFinite()) stream.fail_numerical(who, "the error state is not finite");
   try {
     check_finite(e.calibration, "the calibration estimate");
@@ -111,18 +113,59 @@ ProgressFn stage(const ProgressFn& progress, double begin, double end) {
   return [=](double f) { progress(std::min(end, begin + f * (end - begin))); };
 }
 
+/// The filter pass of `calibrate` with layout L: states.csv, and the final estimate, stats,
+/// verdict and table in `out`.
+template <class L, class TruthNow, class Save>
+void online_pass(const config::Scenario& scenario, const CalibrateInputs& in, SampleStream& stream, OutputFolder& folder,
+                 const TruthNow& truth_now, const Save& save, const ProgressFn& filter_progress, CalibrateSummary& out) {
+  const nav::NavState initial = initial_nav_state(scenario, stream.sample());
+  check_navigation(initial, stream, "calibration filter: the initial navigation state (nav.initial)");
+  filter::CalibrationFilterT<L> f(scenario.filter, initial, stream.sample(), scenario.prior,
+                              scenario.sim.site.position);
+  // (a variance that underflows to 0 is a state known exactly: the first propagation adds noise)
+  if (!filter::check_health<L::kSize>(f.covariance()).finite)
+    stream.fail_numerical("calibration filter: the initial covariance (filter.initial_sigma)",
+                          "an entry is not finite (a sigma whose square overflows)");
+  out.t0 = stream.sample().t;
+  out.states_path = folder.final_path("states.csv");
+  StatesWriter<L> states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior);
+  states.offer(f, truth_now(), stream.truth());
+  while (stream.next()) {
+    const filter::PushStatus st = f.push(stream.sample());
+    if (!filter::consumed(st)) stream.fail(f.refusal_message(st, stream.sample()));
+    check_filter_health(f, st, stream);
+    save();
+    states.offer(f, truth_now(), stream.truth());
+    if (filter_progress && stream.count() % kProgressEvery == 0) filter_progress(stream.fraction());
+  }
+  states.finish(f, truth_now(), stream.truth());
+  out.samples = f.stats().samples;
+  out.t1 = stream.sample().t;
+  const filter::EstimateT<L> e = f.estimate();
+  out.estimate = FinalEstimate{L::kind, e.t, e.calibration, e.sigma};
+  out.stats = f.stats();
+  out.model = filter::model_verdict(out.stats, scenario.filter.gate_chi2);
+  out.health_message = f.health_message();
+  out.table = filter::calibration_table<L>(e, f.covariance(), scenario.prior,
+                                        out.have_truth ? std::optional(*truth_now()) : std::nullopt);
+  check_table(out.table, "calibration filter: the calibration table at t = " + format_double(out.t1) + " s");
+
+}
+
 }  // namespace
 
-std::vector<std::string> states_columns(bool with_truth) {
-  std::vector<std::string> c{"t"};
-  for (int i = 0; i < L::kSize; ++i) {
-    const std::string name(L::state_names[static_cast<std::size_t>(i)]);
-    const bool nav = i < L::kNav;
-    if (!nav || with_truth) c.push_back(name);
-    c.push_back(name + "_sigma");
-    if (!nav && with_truth) c.push_back(name + "_true");
-  }
-  return c;
+std::vector<std::string> states_columns(bool with_truth, filter::LayoutKind layout) {
+  return filter::with_layout(layout, [&]<class L>(L) {
+    std::vector<std::string> c{"t"};
+    for (int i = 0; i < L::kSize; ++i) {
+      const std::string name(L::state_names[static_cast<std::size_t>(i)]);
+      const bool nav = i < L::kNav;
+      if (!nav || with_truth) c.push_back(name);
+      c.push_back(name + "_sigma");
+      if (!nav && with_truth) c.push_back(name + "_true");
+    }
+    return c;
+  });
 }
 
 std::string calibration_yaml(const models::ImuParameters& calibration, const std::string& comment) {
@@ -186,44 +229,16 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     save();
   }
 
-  const nav::NavState initial = initial_nav_state(scenario, stream.sample());
-  check_navigation(initial, stream, "calibration filter: the initial navigation state (nav.initial)");
-  filter::CalibrationFilter f(scenario.filter, initial, stream.sample(), scenario.prior,
-                              scenario.sim.site.position);
-  // (a variance that underflows to 0 is a state known exactly: the first propagation adds noise)
-  if (!filter::check_health<filter::DefaultLayout::kSize>(f.covariance()).finite)
-    stream.fail_numerical("calibration filter: the initial covariance (filter.initial_sigma)",
-                          "an entry is not finite (a sigma whose square overflows)");
-  out.t0 = stream.sample().t;
-  out.states_path = folder.final_path("states.csv");
-  StatesWriter states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior);
-  states.offer(f, truth_now(), stream.truth());
   // progress: filter, the two navigation passes, then the offline estimates
   const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
-  const ProgressFn filter_progress = stage(progress, 0.0, f_end);
-  while (stream.next()) {
-    const filter::PushStatus st = f.push(stream.sample());
-    if (!filter::consumed(st)) stream.fail(f.refusal_message(st, stream.sample()));
-    check_filter_health(f, st, stream);
-    save();
-    states.offer(f, truth_now(), stream.truth());
-    if (filter_progress && stream.count() % kProgressEvery == 0) filter_progress(stream.fraction());
-  }
-  states.finish(f, truth_now(), stream.truth());
+  filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
+    online_pass<L>(scenario, in, stream, folder, truth_now, save, stage(progress, 0.0, f_end), out);
+  });
   if (imu_log) {
     imu_log->close();
     truth_log->close();
   }
   out.wall_s = clock.seconds();
-  out.samples = f.stats().samples;
-  out.t1 = stream.sample().t;
-  out.estimate = f.estimate();
-  out.stats = f.stats();
-  out.model = filter::model_verdict(out.stats, scenario.filter.gate_chi2);
-  out.health_message = f.health_message();
-  out.table = filter::calibration_table(out.estimate, f.covariance(), scenario.prior,
-                                        out.have_truth ? std::optional(*truth_now()) : std::nullopt);
-  check_table(out.table, "calibration filter: the calibration table at t = " + format_double(out.t1) + " s");
 
   out.calibration_path = folder.final_path("calibration.yaml");
   write_calibration_yaml(folder.temp("calibration.yaml"), out.estimate.calibration,
@@ -244,7 +259,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     }
   };
   const double s_end = in.fit ? 0.9 : 1.0;
-  if (in.smooth)
+  if (in.smooth && scenario.filter.layout != filter::LayoutKind::Paper)
+    out.smoother_skipped = "smoother skipped: it runs the paper layout only (filter.layout: " + std::string(filter::layout_name(scenario.filter.layout)) + ")";
+  else if (in.smooth)
     offline("smoother", [&] {
       SmoothRun run = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
       write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,

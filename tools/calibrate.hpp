@@ -35,11 +35,19 @@ struct StageFailure {
   std::exception_ptr error;  ///< the failure itself (its type gives the exit status)
 };
 
+/// The online filter's final estimate, of whichever layout ran.
+struct FinalEstimate {
+  filter::LayoutKind layout = filter::LayoutKind::Paper;
+  double t = 0.0;
+  models::ImuParameters calibration;  ///< total compensated values (prior + estimated residuals)
+  Eigen::VectorXd sigma;              ///< √diag(P), SI, in the layout's order
+};
+
 struct CalibrateSummary {
   std::vector<filter::CalibrationRow> table;  ///< at the end of the run
   bool have_truth = false;
   bool truth_from_scenario = false;  ///< parameters from the scenario, states from a truth file
-  filter::Estimate estimate;         ///< final
+  FinalEstimate estimate;            ///< final
   filter::FilterStats stats;
   filter::ModelVerdict model;        ///< whether the error model fits the ZUPTs of the run
   std::string health_message;        ///< the last failed covariance check
@@ -50,13 +58,14 @@ struct CalibrateSummary {
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit
   std::vector<StageFailure> failures;  ///< offline stages that failed (their column is then empty)
+  std::string smoother_skipped;        ///< why the smoother did not run although asked (empty: it ran)
   std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;
 };
 
-/// Column names of states.csv: t, then per state of DefaultLayout::state_names — navigation
+/// Column names of states.csv: t, then per state of the layout's state_names — navigation
 /// states `<name>` (true error, with a truth) and `<name>_sigma`; calibration states `<name>`
 /// (estimated residual, SI), `<name>_sigma` and `<name>_true` (with a truth).
-std::vector<std::string> states_columns(bool with_truth);
+std::vector<std::string> states_columns(bool with_truth, filter::LayoutKind layout = filter::LayoutKind::Paper);
 
 /// The calibration as a `prior:` section of the scenario schema (its units), to paste into a scenario.
 std::string calibration_yaml(const models::ImuParameters& calibration, const std::string& comment);

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -52,6 +53,15 @@ void commit_and_print(OutputFolder& out, const std::string& text, std::vector<st
   check_printed_text(text, "the printed result", verbatim);
   out.commit();
   std::cout << text << std::flush;
+}
+
+CLI::Option* add_layout_option(CLI::App& app, std::optional<filter::LayoutKind>& layout) {
+  return app
+      .add_option("--layout", layout, "error-state layout (overrides filter.layout): paper, full, full_gyro_scale")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, filter::LayoutKind>{
+          {"paper", filter::LayoutKind::Paper},
+          {"full", filter::LayoutKind::Full},
+          {"full_gyro_scale", filter::LayoutKind::FullGyroScale}}));
 }
 
 void ScenarioOptions::add_to(CLI::App& app, bool overrides) {

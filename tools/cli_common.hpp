@@ -81,6 +81,9 @@ std::filesystem::path resolve_config(const std::string& given, const std::filesy
 /// is bad usage (exit 2) with a message naming the bounds, before any work.
 CLI::Validator bounded(double lo, double hi, bool lo_open = false);
 
+/// --layout paper|full|full_gyro_scale into `layout` (overrides the scenario's filter.layout).
+CLI::Option* add_layout_option(CLI::App& app, std::optional<filter::LayoutKind>& layout);
+
 /// Text of the result tables. One number through a printf format (−0 printed as 0).
 std::string fmt(double v, const char* printf_format = "%.4g");
 /// `v` with `decimals` decimals; "-" for NaN.

@@ -161,6 +161,7 @@ Command add_calibrate(CLI::App& app) {
     ScenarioOptions scenario;
     LogOptions log;
     CalibrateInputs in;
+    std::optional<filter::LayoutKind> layout;
     std::string out = "out/calibrate";
   };
   auto opt = std::make_shared<Options>();
@@ -182,6 +183,7 @@ Command add_calibrate(CLI::App& app) {
       ->excludes(opt->log.log);
   sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
   sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
+  add_layout_option(*sub, opt->layout);
   return {sub, [opt, status] {
             CalibrateInputs in = opt->in;
             if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
@@ -189,6 +191,7 @@ Command add_calibrate(CLI::App& app) {
             in.out_dir = opt->out;
             config::Scenario scenario;
             std::tie(scenario, in.source) = opt->log.resolve(opt->scenario);
+            if (opt->layout) scenario.filter.layout = *opt->layout;
             OutputFolder out(in.out_dir, "calibrate");
             CalibrateSummary s;
             {
@@ -198,15 +201,23 @@ Command add_calibrate(CLI::App& app) {
             std::ostringstream text;
             print_summary(text, s);
             commit_and_print(out, text.str());  // the online files, also when an offline stage failed
+            if (!s.smoother_skipped.empty()) note(s.smoother_skipped);
             for (const StageFailure& f : s.failures) {
               note(f.stage + " failed: " + f.message + "; the online result above stands");
               if (*status == kOk) *status = exit_code_of(f.error);
             }
             if (s.model.fit == filter::ModelVerdict::Fit::DoesNotFit) {
               note("warning: the filter's error model does not fit this data (" + std::string(s.model.reason) +
-                   "): its estimates and their sigma cannot be trusted. Likely causes: calibration errors outside "
-                   "the filter's 21 states (the full size effect: the x accelerometer's lever arm, lever-arm "
-                   "components along x, the four other installation angles, scale factors), gimbal motion the "
+                   "): its estimates and their sigma cannot be trusted. Likely causes: " +
+                   std::string(scenario.filter.layout == filter::LayoutKind::Paper
+                                   ? "calibration errors outside the paper layout's 21 states (the full size effect: "
+                                     "the x accelerometer's lever arm, lever-arm components along x, the four other "
+                                     "installation angles, gyro scale factors; next step: filter.layout: full), "
+                                   : scenario.filter.layout == filter::LayoutKind::Full
+                                   ? "calibration errors outside the full layout (gyro scale factors: filter.layout: "
+                                     "full_gyro_scale; accelerometer scale factors), "
+                                   : "calibration errors outside the layout (accelerometer scale factors), ") +
+                   "gimbal motion the "
                    "lever-arm compensation does not follow (servo lag), a base that moved, samples lost from the log (a gap read with --max-interval-ratio 0 loses its increments), or mistuned noise. "
                    "Next steps: rins tune on this log for the noise, rins consistency on a simulation of this "
                    "hardware. Every output is written; exit status " + std::to_string(kModelDoesNotFit) + ".");

@@ -234,6 +234,7 @@ filter::ConsistencyResult run_monte_carlo(const filter::SimulationSetup& setup, 
 ExitCode run(const Options& opt) {
   Gate gate{parse_gate(opt.gate), opt.min_fraction, {}};
   const config::Scenario scenario = opt.scenario.load();
+  require_paper_layout(scenario, "rins consistency");
   if (!(opt.mc.skip_s >= 0.0) || opt.mc.skip_s >= scenario.sim.duration_s)
     throw InputError("--skip-s must be >= 0 and shorter than the run (" + fixed(scenario.sim.duration_s, 1) + " s)");
   filter::SimulationSetup setup{scenario.sim, scenario.prior, scenario.filter};

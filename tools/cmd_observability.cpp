@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "filter/analysis/observability.hpp"
+#include "filter/offline/report.hpp"
 #include "tools/commands.hpp"
 #include "models/units.hpp"
 
@@ -29,12 +31,10 @@ std::filesystem::path find_shipped(const std::string& rel) {
                    "); give --config FILE");
 }
 
-/// Report unit of calibration state i (layout order from kNav) and the factor SI → unit.
-std::pair<const char*, double> unit_of(int i) {
-  if (i < 3) return {"deg/h", 1.0 / units::kDegPerHourToRadPerS};
-  if (i < 6) return {"ug", 1.0 / units::kMicroGToMPerS2};
-  if (i < 8) return {"arcsec", 1.0 / units::kArcsecToRad};
-  return {"mm", 1e3};
+/// Report unit of a calibration state and the factor SI → unit.
+std::pair<const char*, double> unit_of(const filter::CalState& state) {
+  const filter::ReportUnit u = filter::report_unit(state);
+  return {u.name, 1.0 / u.si};
 }
 
 }  // namespace
@@ -43,6 +43,7 @@ Command add_observability(CLI::App& app) {
   struct Options {
     std::vector<std::string> configs;
     std::optional<double> duration_s;
+    std::optional<filter::LayoutKind> layout;
     std::string out = "out/observability";
   };
   auto opt = std::make_shared<Options>();
@@ -56,6 +57,7 @@ Command add_observability(CLI::App& app) {
                   "config/sixteen-position.yaml)");
   sub->add_option("--duration-s", opt->duration_s, "simulated duration in s (overrides run.duration_s)")
       ->check(bounded(0.0, config::kMaxDurationS, true));
+  add_layout_option(*sub, opt->layout);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   return {sub, [opt] {
             std::vector<std::filesystem::path> paths;
@@ -69,6 +71,12 @@ Command add_observability(CLI::App& app) {
               note("scenario " + p.string());
               config::Scenario s = config::load_scenario(p.string());
               if (opt->duration_s) s.sim.duration_s = *opt->duration_s;
+              if (opt->layout) s.filter.layout = *opt->layout;
+              if (!results.empty() && s.filter.layout != results.front().layout)
+                throw InputError(p.string() + ": filter.layout '" + std::string(filter::layout_name(s.filter.layout)) +
+                                 "' differs from the first scenario's '" +
+                                 std::string(filter::layout_name(results.front().layout)) +
+                                 "': the table compares one layout (give --layout)");
               names.push_back(s.name);
               results.push_back(filter::analyze_observability({s.sim, s.prior, s.filter}));
               if (results.back().health_failures > 0)
@@ -89,9 +97,8 @@ Command add_observability(CLI::App& app) {
             os << pad("state", 13, true) << pad("unit", 7, true) << pad("sigma0", 9);
             for (const auto& n : names) os << "  " << pad(n, kCol - 2, true);
             os << '\n';
-            for (int i = 0; i < filter::DefaultLayout::kCal; ++i) {
-              const auto [unit, k] = unit_of(i);
-              const std::size_t si = static_cast<std::size_t>(i);
+            for (std::size_t si = 0; si < results.front().states.size(); ++si) {
+              const auto [unit, k] = unit_of(results.front().states[si].state);
               os << pad(std::string(results.front().states[si].name), 13, true) << pad(unit, 7, true)
                  << pad(fmt(k * results.front().states[si].sigma0, "%.4g"), 9);
               for (std::size_t j = 0; j < results.size(); ++j) {

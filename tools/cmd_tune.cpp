@@ -185,6 +185,7 @@ Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
   pb.simulated = pb.source.simulated();
   const auto log_dir = std::filesystem::path(pb.source.log_path).parent_path();
   pb.scenario = opt.scenario.load(pb.simulated ? std::filesystem::path() : log_dir.empty() ? "." : log_dir);
+  require_paper_layout(pb.scenario, "rins tune");
   if (pb.simulated) pb.source.simulation = pb.scenario.sim;
   pb.start = start_config(pb.scenario, o, opt.start_scale);
   pb.jitter = opt.base_velocity_mm_s * 1e-3;

@@ -124,6 +124,7 @@ void check_smoother_memory(const config::Scenario& scenario, const SampleSource&
 
 SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
                         const ProgressFn& progress) {
+  require_paper_layout(scenario, "the smoother");
   check_smoother_memory(scenario, source, options);
   const WallClock clock;
   SmoothRun out;

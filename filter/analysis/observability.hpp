@@ -14,6 +14,7 @@
 
 #include <array>
 #include <string_view>
+#include <vector>
 
 #include "filter/analysis/consistency.hpp"
 
@@ -26,7 +27,8 @@ const char* to_string(Observability o);
 Observability classify(double sigma_ratio);
 
 struct StateObservability {
-  std::string_view name;               ///< DefaultLayout::state_names
+  std::string_view name;               ///< the layout's state_names
+  CalState state{Quantity::GyroBias};  ///< what the state is
   double sigma0 = 0.0, sigma_T = 0.0;  ///< SI
   double ratio() const { return sigma_T / sigma0; }
   double eta() const { return sigma0 / sigma_T; }
@@ -35,13 +37,15 @@ struct StateObservability {
 
 struct ObservabilityResult {
   double duration_s = 0.0;
-  std::array<StateObservability, DefaultLayout::kCal> states{};            ///< the calibration states, layout order
+  LayoutKind layout = LayoutKind::Paper;     ///< the filter's (setup.filter.layout)
+  std::vector<StateObservability> states;    ///< the calibration states, layout order
   double corr_dbeta_ax_accel_x = 0.0, corr_dbeta_ay_accel_y = 0.0;  ///< at the end
   std::uint64_t health_failures = 0;
 };
 
 /// Covariance analysis of `setup` over setup.sim.duration_s (noise, bump and truth of the
-/// simulation are replaced as described above; the filter's configuration is used as given).
+/// simulation are replaced as described above; the filter's configuration, its layout included,
+/// is used as given).
 ObservabilityResult analyze_observability(const SimulationSetup& setup);
 
 }  // namespace rins::filter

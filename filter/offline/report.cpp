@@ -10,14 +10,17 @@
 namespace rins::filter {
 namespace {
 
-using L = DefaultLayout;
-
 constexpr double kSigmaUniformAngle = std::numbers::pi / std::numbers::sqrt3;  // σ of an angle uniform on the circle
 
-/// Index of a calibration block inside CalibrationVector.
-template <Block B>
-constexpr int cal(int k = 0) {
-  return B.idx - L::kNav + k;
+/// Index inside the calibration vector of layout L of the state {q, i, j}; −1 if L has none.
+template <class L>
+constexpr int cal_index(Quantity q, int i, int j = 0) {
+  for (int k = 0; k < L::kCal; ++k) {
+    const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
+    if (s.q == q && s.i == i && (s.j == j || q == Quantity::GyroBias || q == Quantity::AccelBias || q == Quantity::InstallAngle))
+      return k;
+  }
+  return -1;
 }
 
 /// (R cos θ, R sin θ) = M r for the lever arm of `which` (a signed permutation, M⁻¹ = Mᵀ).
@@ -32,11 +35,23 @@ Eigen::Matrix2d polar_map(LeverArm which) {
 
 }  // namespace
 
-CalibrationVector true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior) {
+template <class L>
+CalibrationVectorT<L> true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior) {
   models::ImuParameters t = truth.parameters;
   if (truth.gyro_bias) t.gyro_bias = *truth.gyro_bias;
   if (truth.accel_bias) t.accel_bias = *truth.accel_bias;
-  return calibration_residual(t, prior);
+  return calibration_residual<L>(t, prior);
+}
+
+ReportUnit report_unit(const CalState& s) {
+  switch (s.q) {
+    case Quantity::GyroBias: return {"deg/h", units::kDegPerHourToRadPerS};
+    case Quantity::AccelBias: return {"ug", units::kMicroGToMPerS2};
+    case Quantity::InstallAngle: return {"arcsec", units::kArcsecToRad};
+    case Quantity::LeverArm: return {"mm", units::kMmToM};
+    case Quantity::GyroScale: return {"ppm", units::kPpmToRatio};
+  }
+  return {"", 1.0};
 }
 
 PolarLeverArm to_polar(LeverArm which, const Eigen::Vector2d& r, const Eigen::Matrix2d& cov) {
@@ -65,42 +80,59 @@ std::optional<double> CalibrationRow::error() const {
   return e;
 }
 
-std::vector<CalibrationRow> calibration_table(const Estimate& estimate, const Matrix& P,
+template <class L>
+std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, const StateMatrix<L>& P,
                                               const models::ImuParameters& prior,
                                               const std::optional<CalibrationTruth>& truth) {
-  const CalibrationVector est = estimated_residual(estimate, prior);
-  const CalibrationVector sigma = estimate.sigma.tail<L::kCal>();
-  std::optional<CalibrationVector> tru;
-  if (truth) tru = true_residual(*truth, prior);
+  using Cal = CalibrationVectorT<L>;
+  const Cal est = estimated_residual(estimate, prior);
+  const Cal sigma = estimate.sigma.template tail<L::kCal>();
+  std::optional<Cal> tru;
+  if (truth) tru = true_residual<L>(*truth, prior);
 
   std::vector<CalibrationRow> rows;
   const auto add = [&](std::string name, const char* unit, int k, double scale) {
     rows.push_back({std::move(name), unit, tru ? std::optional<double>((*tru)[k] / scale) : std::nullopt,
                     est[k] / scale, sigma[k] / scale, false});
   };
-  add("dbeta_ax", "arcsec", cal<L::dbeta>(0), units::kArcsecToRad);
-  add("dbeta_ay", "arcsec", cal<L::dbeta>(1), units::kArcsecToRad);
-  add("lever_y_y", "mm", cal<L::lever_y>(0), units::kMmToM);
-  add("lever_y_z", "mm", cal<L::lever_y>(1), units::kMmToM);
-  add("lever_z_y", "mm", cal<L::lever_z>(0), units::kMmToM);
-  add("lever_z_z", "mm", cal<L::lever_z>(1), units::kMmToM);
+  for (int k = 6; k < L::kCal; ++k) {  // every state but the six biases (common_head<L>)
+    const ReportUnit u = report_unit(L::cal_states[static_cast<std::size_t>(k)]);
+    add(std::string(L::state_names[static_cast<std::size_t>(L::kNav + k)]), u.name, k, u.si);
+  }
 
-  const auto add_polar = [&](LeverArm which, const char* suffix, const Eigen::Matrix2d& cov, int k) {
-    const PolarLeverArm e = to_polar(which, est.segment<2>(k), cov);
+  const auto add_polar = [&](LeverArm which, const char* suffix, int accel) {
+    const int ky = cal_index<L>(Quantity::LeverArm, accel, 1), kz = cal_index<L>(Quantity::LeverArm, accel, 2);
+    if (ky < 0 || kz < 0) return;
+    Eigen::Matrix2d cov;
+    cov << P(L::kNav + ky, L::kNav + ky), P(L::kNav + ky, L::kNav + kz), P(L::kNav + kz, L::kNav + ky),
+        P(L::kNav + kz, L::kNav + kz);
+    const PolarLeverArm e = to_polar(which, Eigen::Vector2d(est[ky], est[kz]), cov);
     std::optional<PolarLeverArm> t;
-    if (tru) t = to_polar(which, tru->segment<2>(k));
+    if (tru) t = to_polar(which, Eigen::Vector2d((*tru)[ky], (*tru)[kz]));
     rows.push_back({std::string("R_") + suffix, "mm", t ? std::optional<double>(t->R / units::kMmToM) : std::nullopt, e.R / units::kMmToM,
                     e.sigma_R / units::kMmToM, false});
     rows.push_back({std::string("theta_") + suffix, "deg", t ? std::optional<double>(t->theta / units::kDegToRad) : std::nullopt,
                     e.theta / units::kDegToRad, e.sigma_theta / units::kDegToRad, true});
   };
-  add_polar(LeverArm::Y, "ay", blk<L::lever_y, L::lever_y>(P), cal<L::lever_y>());
-  add_polar(LeverArm::Z, "az", blk<L::lever_z, L::lever_z>(P), cal<L::lever_z>());
+  add_polar(LeverArm::Y, "ay", 1);
+  add_polar(LeverArm::Z, "az", 2);
 
   constexpr const char* kXyz[] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) add(std::string("gyro_drift_") + kXyz[i], "deg/h", cal<L::gyro_bias>(i), units::kDegPerHourToRadPerS);
-  for (int i = 0; i < 3; ++i) add(std::string("accel_bias_") + kXyz[i], "ug", cal<L::accel_bias>(i), units::kMicroGToMPerS2);
+  for (int i = 0; i < 3; ++i)
+    add(std::string("gyro_drift_") + kXyz[i], "deg/h", cal_index<L>(Quantity::GyroBias, i), units::kDegPerHourToRadPerS);
+  for (int i = 0; i < 3; ++i)
+    add(std::string("accel_bias_") + kXyz[i], "ug", cal_index<L>(Quantity::AccelBias, i), units::kMicroGToMPerS2);
   return rows;
 }
+
+#define RINS_REPORT_LAYOUT(Lay)                                                                                   \
+  template CalibrationVectorT<Lay> true_residual<Lay>(const CalibrationTruth&, const models::ImuParameters&);    \
+  template std::vector<CalibrationRow> calibration_table<Lay>(const EstimateT<Lay>&, const StateMatrix<Lay>&,    \
+                                                              const models::ImuParameters&,                     \
+                                                              const std::optional<CalibrationTruth>&);
+RINS_REPORT_LAYOUT(PaperLayout)
+RINS_REPORT_LAYOUT(FullLayout)
+RINS_REPORT_LAYOUT(FullGyroScaleLayout)
+#undef RINS_REPORT_LAYOUT
 
 }  // namespace rins::filter

@@ -47,8 +47,9 @@ struct CalibrationTruth {
   std::optional<Eigen::Vector3d> gyro_bias, accel_bias;
 };
 
-/// The true residuals: true values (with the current biases) − prior.
-CalibrationVector true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior);
+/// The true residuals: true values (with the current biases) − prior, in the order of layout L.
+template <class L = DefaultLayout>
+CalibrationVectorT<L> true_residual(const CalibrationTruth& truth, const models::ImuParameters& prior);
 
 /// One row of the table, in its report unit.
 struct CalibrationRow {
@@ -63,11 +64,22 @@ struct CalibrationRow {
   std::optional<double> error() const;
 };
 
-/// The table: dbeta_ax, dbeta_ay [arcsec]; lever_y_y, lever_y_z, lever_z_y, lever_z_z [mm];
-/// R_ay [mm], theta_ay [deg], R_az [mm], theta_az [deg]; gyro_drift_x,y,z [deg/h];
-/// accel_bias_x,y,z [ug]. `P`: the filter's covariance (its calibration blocks give the σ).
-std::vector<CalibrationRow> calibration_table(const Estimate& estimate, const Matrix& P,
+/// The table: every calibration state of the layout but the biases, in layout order and named
+/// after it (installation angles [arcsec], lever-arm components [mm], K_g entries [ppm]); for the
+/// paper layout dbeta_ax, dbeta_ay, lever_y_y, lever_y_z, lever_z_y, lever_z_z. Then the polar
+/// forms R_ay [mm], theta_ay [deg], R_az [mm], theta_az [deg] (of the (y, z) components of the y
+/// and z accelerometers' lever arms); gyro_drift_x,y,z [deg/h]; accel_bias_x,y,z [ug]. `P`: the
+/// filter's covariance (its calibration blocks give the σ).
+template <class L = DefaultLayout>
+std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, const StateMatrix<L>& P,
                                               const models::ImuParameters& prior,
                                               const std::optional<CalibrationTruth>& truth = std::nullopt);
+
+/// Report unit of a calibration state: its name and the SI value of one unit.
+struct ReportUnit {
+  const char* name;
+  double si;
+};
+ReportUnit report_unit(const CalState& s);
 
 }  // namespace rins::filter

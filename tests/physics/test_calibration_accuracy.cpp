@@ -61,7 +61,8 @@ TEST(Calibration, PaperScenarioMeetsTheAccuracyTargets) {
 // Target 2, second part: the truth has all nine size-effect components and all six installation
 // residuals; the default layout models only Δβ and the four lever-arm components about X.
 TEST(Calibration, FullSizeEffectTruthShowsTheCostOfTheDefaultLayout) {
-  const config::Scenario s = load_shipped("zhang2015-full-size-effect");
+  config::Scenario s = load_shipped("zhang2015-full-size-effect");
+  s.filter.layout = filter::LayoutKind::Paper;  // the paper layout on hardware outside it
   const CalibrationRun r = run_calibration(s);
   const filter::Vector err = calibration_errors(r.final, s.sim.truth, r.truth);
   const filter::Vector& sd = r.final.sigma;

@@ -106,7 +106,8 @@ TEST(Engine, ModelFitsThePapersModelOnEverySeed) {
 // Hardware outside the 21-state model (the full size effect: nine lever-arm components, six
 // installation residuals): the filter runs, and the verdict says that its model does not fit.
 TEST(Engine, ModelDoesNotFitTheFullSizeEffect) {
-  const config::Scenario s = load_shipped("zhang2015-full-size-effect");
+  config::Scenario s = load_shipped("zhang2015-full-size-effect");
+  s.filter.layout = filter::LayoutKind::Paper;  // the paper layout on hardware outside it
   const filter::ModelVerdict v = run_verdict(s);
   std::printf("[measured] full size effect with the paper layout: model %s, NIS mean %.3f (band %.3f..%.3f), "
               "%.2f %% gated: %s\n",

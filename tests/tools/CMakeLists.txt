@@ -199,8 +199,12 @@ rins_cli_test(cli_help_exit_codes 0 "^  4  rins calibrate: the error model does 
 rins_cli_test(cli_calibrate_model_fits 0 "^model: fits \\(ZUPT NIS mean"
   calibrate --duration-s 600 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_model_fits)
 rins_cli_test(cli_calibrate_model_does_not_fit 4 "rins: warning: the filter.s error model does not fit this data \\(the gate rejects"
-  calibrate --config config/zhang2015-full-size-effect.yaml --duration-s 1300 --no-smooth --no-fit
+  calibrate --config config/zhang2015-full-size-effect.yaml --layout paper --duration-s 1300 --no-smooth --no-fit
   --out ${RINS_CLI_OUT}/cal_model_misfit)
+# the same data with the scenario's own layout (full): the model fits, exit 0
+rins_cli_test(cli_calibrate_full_layout_fits 0 "^model: fits \\(ZUPT NIS mean"
+  calibrate --config config/zhang2015-full-size-effect.yaml --duration-s 1300 --no-smooth --no-fit
+  --out ${RINS_CLI_OUT}/cal_full_layout)
 set_tests_properties(cli_calibrate_model_does_not_fit PROPERTIES FIXTURES_SETUP rins_cli_misfit)
 add_test(NAME cli_calibrate_model_does_not_fit_writes_everything
   COMMAND bash -c "for f in states.csv calibration.yaml nav_prior.csv nav_final.csv scenario.resolved.yaml; do test -s $0/$f || { echo missing $f; exit 1; }; done" ${RINS_CLI_OUT}/cal_model_misfit)

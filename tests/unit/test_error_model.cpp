@@ -405,7 +405,7 @@ static BlockStats check_against_nonlinear_model(unsigned seed, bool ideal_instal
 // ---------------------------------------------------------------------------------------------
 
 using Paper = Checks<filter::PaperLayout>;
-using Full = Checks<filter::FullLayout>;
+using Full = Checks<filter::FullGyroScaleLayout>;
 
 TEST(ErrorModel, NonlinearModelIsAtRestAtZeroError) {
   Paper::StateSampler sampler(7);
@@ -430,7 +430,7 @@ TEST(ErrorModel, EveryBlockOfTheAnalyticFMatchesTheNonlinearModelAtRandomRotatin
   Paper::check_against_nonlinear_model(20150101u, false).print("analytic F vs nonlinear model");
 }
 
-// The full layout (all six installation angles, seven lever-arm components, K_g): every block of
+// The full layout with K_g (all six installation angles, seven lever-arm components, K_g): every block of
 // its F against the same nonlinear model, with a gyro scale/misalignment of 20–200 ppm in the truth.
 TEST(ErrorModel, EveryBlockOfTheFullLayoutsFMatchesTheNonlinearModel) {
   Full::check_against_nonlinear_model(20150102u, false).print("full layout: analytic F vs nonlinear model");
@@ -560,6 +560,7 @@ void check_accumulation() {
 TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
   check_accumulation<filter::PaperLayout>();
   check_accumulation<filter::FullLayout>();
+  check_accumulation<filter::FullGyroScaleLayout>();
 }
 
 // ---------------------------------------------------------------------------------------------
