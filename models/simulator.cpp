@@ -192,9 +192,10 @@ Simulator::Kinematics Simulator::kinematics(double t) const {
 void Simulator::integrate(double t0, double t1, Eigen::Vector3d& dtheta, Eigen::Vector3d& dvel) const {
   dtheta.setZero();
   dvel.setZero();
-  // split (t0, t1] at every discontinuity of the rotation profile and of the bump
+  // split (t0, t1] at every discontinuity of the rotation profile and of the bump, and along the
+  // exponential tails of a servo lag (Profile::next_cut)
   std::vector<double> cuts{t0};
-  for (double tb = profile_.next_breakpoint(t0); tb < t1; tb = profile_.next_breakpoint(tb))
+  for (double tb = profile_.next_cut(t0); tb < t1; tb = profile_.next_cut(tb))
     cuts.push_back(tb);
   if (cfg_.bump.active()) {
     const BaseMotion& b = cfg_.bump;

@@ -2,7 +2,8 @@
 // Truth simulator of a dual-axis RINS on a stationary base (docs/DESIGN.md §2). It produces IMU
 // increments (angle and velocity, in s, over (t − dt, t]) and encoder angles at t, together
 // with the true state. The increments integrate the true motion with Gauss–Legendre quadrature
-// on pieces split at every discontinuity of the rotation profile, so they are exact to
+// on pieces split at every discontinuity of the rotation profile (and, under a servo lag,
+// geometrically along its exponential tails: rotation::Profile::next_cut), so they are exact to
 // round-off; sensor errors are added on top.
 
 #include <array>
