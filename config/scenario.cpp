@@ -132,6 +132,8 @@ constexpr Field<filter::ProcessNoise> kFilterNoise[] = {
 template <class E>
 using Names = std::initializer_list<std::pair<const char*, E>>;
 const Names<rotation::Axis> kAxes = {{"x", rotation::Axis::X}, {"z", rotation::Axis::Z}};
+const Names<rotation::TurnShape> kTurnShapes = {{"trapezoid", rotation::TurnShape::Trapezoid},
+                                                {"s_curve", rotation::TurnShape::SCurve}};
 const Names<nav::VerticalChannel::Mode> kVerticalModes = {
     {"reference_height", nav::VerticalChannel::Mode::ReferenceHeight}, {"free", nav::VerticalChannel::Mode::Free}};
 constexpr const char* kXyz[] = {"x", "y", "z"};
@@ -193,6 +195,14 @@ void scenario_schema(V& v, Scenario& s) {
     r.num("start_dwell_s", sim.scheme.start_dwell_s, 1.0, kDurationS);
     r.integer("repeat", sim.scheme.repeat, 0, 1000000);
     r.segments("segments", sim.scheme.segments);
+    r.section("servo", [&](V& sv) {
+      rotation::Servo& servo = sim.scheme.servo;
+      sv.choice("turn_shape", servo.shape, kTurnShapes);
+      sv.num("jerk_time_ms", servo.jerk_time_s, 1e-3, within(0.0, 10000.0, "duration of each acceleration ramp of an S-curve, up to 10 s"));
+      sv.require(servo.shape != rotation::TurnShape::SCurve || servo.jerk_time_s > 0.0, "jerk_time_ms",
+                 "must be > 0 for turn_shape: s_curve");
+      sv.num("time_constant_ms", servo.time_constant_s, 1e-3, within(0.0, 50.0, "first-order lag of the gimbal rate; 0 = the command exactly"));
+    });
   });
   v.section("truth", [&](V& r) { imu_parameters(r, sim.truth); });
   v.section("prior", [&](V& r) { imu_parameters(r, s.prior); });

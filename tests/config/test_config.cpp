@@ -98,6 +98,9 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(sa.scheme.name, sb.scheme.name);
   expect_rel(sa.scheme.start_dwell_s, sb.scheme.start_dwell_s, "start_dwell_s");
   EXPECT_EQ(sa.scheme.repeat, sb.scheme.repeat);
+  EXPECT_EQ(sa.scheme.servo.shape, sb.scheme.servo.shape);
+  expect_rel(sa.scheme.servo.jerk_time_s, sb.scheme.servo.jerk_time_s, "jerk_time_s");
+  expect_rel(sa.scheme.servo.time_constant_s, sb.scheme.servo.time_constant_s, "time_constant_s");
   ASSERT_EQ(sa.scheme.segments.size(), sb.scheme.segments.size());
   for (std::size_t i = 0; i < sa.scheme.segments.size(); ++i) {
     const auto &x = sa.scheme.segments[i], &y = sb.scheme.segments[i];
@@ -309,6 +312,7 @@ TEST(Schema, ToYamlRoundTripsUnusualValues) {
   s.sim.site.heading_rad = 0.1234567890123;
   s.sim.scheme.name = "null";
   s.sim.scheme.repeat = 3;
+  s.sim.scheme.servo = {rins::rotation::TurnShape::SCurve, 0.0375, 0.0123};
   s.sim.scheme.segments = {{rins::rotation::Axis::X, -1e-7, 10.0, 7e-3, 1e-9},
                            {rins::rotation::Axis::Z, 3.0, 0.1, 0.2, 0.0}};
   s.sim.truth.gyro_scale_misalignment << 1e-6, -2e-5, 3.3e-7, 4e-6, 5e-6, -6e-6, 7e-6, 8e-6, 9e-6;
@@ -435,6 +439,12 @@ std::vector<BadCase> bad_cases() {
            "the number 1e400 is out of the range of a double"),
       edit("BadAxis", "{axis: x, angle_deg: 180", "{axis: y, angle_deg: 180", "axis: y", "rotation.segments[2].axis",
            "must be one of: x, z; got 'y'"),
+      edit("LagTooLong", "  segments:\n", "  servo: {time_constant_ms: 60}\n  segments:\n", "servo:",
+           "rotation.servo.time_constant_ms", "must lie in [0, 50] (first-order lag of the gimbal rate; 0 = the command exactly), got 60"),
+      edit("BadTurnShape", "  segments:\n", "  servo: {turn_shape: sine}\n  segments:\n", "servo:",
+           "rotation.servo.turn_shape", "must be one of: trapezoid, s_curve; got 'sine'"),
+      edit("SCurveWithoutJerkTime", "  segments:\n", "  servo: {turn_shape: s_curve}\n  segments:\n", "servo:",
+           "rotation.servo.jerk_time_ms", "must be > 0 for turn_shape: s_curve"),
       edit("ZeroTimes", "times: 9", "times: 0", "times: 0", "rotation.segments[0].times",
            "must be an integer in [1, 100000], got 0"),
       edit("FractionalTimes", "times: 9", "times: 2.5", "times: 2.5", "rotation.segments[0].times",
