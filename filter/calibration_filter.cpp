@@ -191,6 +191,8 @@ PushStatus CalibrationFilter::push(const models::ImuSample& s) noexcept {
   p.f_s = inc.dvel / dt;
   p.w_is_s = m.w_mean;
   p.dw_is_s = (m.w_end - m.w_start) / dt;
+  const Eigen::Matrix3d K = nav::mean_lever_arm_matrix(m, dt);  // exact ∫K dt / dt over the interval
+  p.K = &K;
   p.compensation = &comp_terms_;
   steps_.accumulate(p, dt);
   C_prev_ = C_now;
@@ -382,7 +384,7 @@ namespace rins::filter {
 namespace {
 
 constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
 
 [[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
@@ -419,15 +421,17 @@ template <class A, Is<nav::Strapdown::Snapshot> T> void io(A& a, T& s) {
     s.rn, s.g_n, s.w_ie_n, s.k1, s.k2);
 }
 template <class A, Is<rotation::EncoderDifferentiator::Snapshot> T> void io(A& a, T& d) {
-  a(d.n, d.t_prev, d.ux, d.uz, d.wx_prev, d.wz_prev, d.dt_prev, d.rx_end, d.rz_end);
+  a(d.n, d.t_prev, d.ux, d.uz, d.wx_prev, d.wz_prev, d.dt_prev, d.rx_end, d.rz_end, d.nh, d.ht, d.hx, d.hz, d.cx_end,
+    d.cz_end);
 }
 template <class A, Is<rotation::GimbalState> T> void io(A& a, T& g) {
   a(g.theta_x, g.theta_z, g.rate_x, g.rate_z, g.accel_x, g.accel_z);
 }
 template <class A, Is<rotation::EncoderRates> T> void io(A& a, T& e) {
-  a(e.dt, e.mean_rate_x, e.mean_rate_z, e.at_end, e.rate_x_start, e.rate_z_start);
+  a(e.dt, e.mean_rate_x, e.mean_rate_z, e.at_end, e.rate_x_start, e.rate_z_start, e.cubic_rate_x, e.cubic_rate_z,
+    e.cubic_rate_x_start, e.cubic_rate_z_start);
 }
-template <class A, Is<nav::IntervalMotion> T> void io(A& a, T& m) { a(m.w_mean, m.w_start, m.w_end); }
+template <class A, Is<nav::IntervalMotion> T> void io(A& a, T& m) { a(m.w_mean, m.w_start, m.w_end, m.ww_mean); }
 template <class A, Is<nav::CompensatedIncrement> T> void io(A& a, T& c) { a(c.t, c.dt, c.dtheta, c.dvel); }
 template <class A, Is<nav::Navigator::Snapshot> T> void io(A& a, T& n) {
   a(n.calibration, n.strapdown, n.differentiator, n.encoder, n.motion, n.increment, n.t_last);

@@ -36,7 +36,7 @@ void RotatingBlocks::accumulate(const ErrorModelPoint& p, double dt) {
   C_gyro.noalias() += dt * (Cp * c.gyro_inv);
   C_accel.noalias() += dt * CA;
   f_n_cross.noalias() += dt * skew(Cp * p.f_s);
-  const Eigen::Matrix3d K = models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
+  const Eigen::Matrix3d K = p.K ? *p.K : models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
   // ∂y_x/∂β_ax = +(f + K r_x)_z, ∂y_y/∂β_ay = −(f + K r_y)_z (paper Eq 8 rows at each accelerometer's point)
   const double fz_x = p.f_s.z() + K.row(2).dot(c.lever_arm[0]);
   const double fz_y = p.f_s.z() + K.row(2).dot(c.lever_arm[1]);

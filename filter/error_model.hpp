@@ -42,6 +42,9 @@ struct ErrorModelPoint {
   Eigen::Vector3d w_is_s = Eigen::Vector3d::Zero();   ///< inertial rate of s, rad/s
   Eigen::Vector3d dw_is_s = Eigen::Vector3d::Zero();  ///< its derivative, rad/s^2
   const CompensationTerms* compensation = nullptr;    ///< nullptr: ideal (identity, no arms)
+  /// The lever-arm matrix to use, e.g. the interval mean of K(ω, ω̇) (nav::mean_lever_arm_matrix);
+  /// nullptr: K(w_is_s, dw_is_s) at this instant.
+  const Eigen::Matrix3d* K = nullptr;
 };
 
 /// Blocks of F that follow the IMU's rotation; summable, so that ∫F dt is their integral.

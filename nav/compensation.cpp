@@ -13,11 +13,40 @@ IntervalMotion interval_motion(const rotation::EncoderRates& enc, const Eigen::V
   g.rate_z = enc.mean_rate_z;
   m.w_mean = rotation::w_bs_s(g) + w_ie_s;
   g.theta_z = enc.at_end.theta_z - enc.mean_rate_z * enc.dt;
-  g.rate_x = enc.rate_x_start;
-  g.rate_z = enc.rate_z_start;
+  g.rate_x = enc.cubic_rate_x_start;
+  g.rate_z = enc.cubic_rate_z_start;
   m.w_start = rotation::w_bs_s(g) + w_ie_s;
-  m.w_end = rotation::w_bs_s(enc.at_end) + w_ie_s;
+  rotation::GimbalState e = enc.at_end;
+  e.rate_x = enc.cubic_rate_x;
+  e.rate_z = enc.cubic_rate_z;
+  m.w_end = rotation::w_bs_s(e) + w_ie_s;
+
+  // ∫ ω ωᵀ over the interval along the Hermite cubic of each gimbal angle (s ∈ [0, 1])
+  constexpr double kX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+  constexpr double kW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+  const double dt = enc.dt;
+  const double x0 = enc.at_end.theta_x - enc.mean_rate_x * dt, x1 = enc.at_end.theta_x;
+  const double z0 = enc.at_end.theta_z - enc.mean_rate_z * dt, z1 = enc.at_end.theta_z;
+  const double rx0 = enc.cubic_rate_x_start, rx1 = enc.cubic_rate_x, rz0 = enc.cubic_rate_z_start, rz1 = enc.cubic_rate_z;
+  m.ww_mean.setZero();
+  for (int q = 0; q < 4; ++q) {
+    const double s = 0.5 * (1.0 + kX[q]), s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -6 * s2 + 6 * s, d11 = 3 * s2 - 2 * s;
+    rotation::GimbalState gq;
+    gq.theta_z = h00 * z0 + h10 * dt * rz0 + h01 * z1 + h11 * dt * rz1;
+    gq.rate_x = dt > 0.0 ? (d00 * x0 + d01 * x1) / dt + d10 * rx0 + d11 * rx1 : rx1;
+    gq.rate_z = dt > 0.0 ? (d00 * z0 + d01 * z1) / dt + d10 * rz0 + d11 * rz1 : rz1;
+    const Eigen::Vector3d w = rotation::w_bs_s(gq) + w_ie_s;
+    m.ww_mean.noalias() += (0.5 * kW[q]) * (w * w.transpose());
+  }
   return m;
+}
+
+Eigen::Matrix3d mean_lever_arm_matrix(const IntervalMotion& m, double dt) {
+  Eigen::Matrix3d K = m.ww_mean - m.ww_mean.trace() * Eigen::Matrix3d::Identity();
+  if (dt > 0.0) K += rotation::skew((m.w_end - m.w_start) / dt);
+  return K;
 }
 
 SensorCompensator::SensorCompensator(const models::ImuParameters& calibration) { set_calibration(calibration); }
@@ -30,9 +59,10 @@ void SensorCompensator::set_calibration(const models::ImuParameters& calibration
 }
 
 double SensorCompensator::lever_arm_increment(int i, const IntervalMotion& m, double dt) const {
-  // ∫ K(ω, ω̇) r dt = (ω_end − ω_start) × r + dt ω̄ × (ω̄ × r)   (docs/DESIGN.md §2.1, paper Eq 20)
+  // ∫ K(ω, ω̇) r dt = (ω_end − ω_start) × r + ∫ ω × (ω × r) dt   (docs/DESIGN.md §2.1, paper Eq 20)
+  // with ∫ ω × (ω × r) dt = dt (W − tr(W) I) r, W the interval mean of ω ωᵀ
   const Eigen::Vector3d& r = cal_.lever_arm[static_cast<std::size_t>(i)];
-  const Eigen::Vector3d dv = (m.w_end - m.w_start).cross(r) + dt * m.w_mean.cross(m.w_mean.cross(r));
+  const Eigen::Vector3d dv = (m.w_end - m.w_start).cross(r) + dt * (m.ww_mean * r - m.ww_mean.trace() * r);
   return C_s_a_.row(i).dot(dv);
 }
 

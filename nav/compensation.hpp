@@ -21,14 +21,29 @@ struct CompensatedIncrement {
 };
 
 /// Motion of s over one interval, as the lever-arm terms need it (rad/s, rad/s^2, in s).
+/// The lever-arm velocity increment of a point r over the interval is exactly
+///   ∫ (ω̇ × r + ω × (ω × r)) dt = (ω_end − ω_start) × r + dt (W − tr(W) I) r,  W = ww_mean,
+/// so the tangential part needs the rates at the two ends and the centripetal part the mean of
+/// ω ωᵀ over the interval — not the square of the mean rate, which misses dt·Var(ω).
 struct IntervalMotion {
   Eigen::Vector3d w_mean = Eigen::Vector3d::Zero();   ///< mean inertial rate of s over the interval
   Eigen::Vector3d w_start = Eigen::Vector3d::Zero();  ///< inertial rate at t − dt
   Eigen::Vector3d w_end = Eigen::Vector3d::Zero();    ///< inertial rate at t
+  Eigen::Matrix3d ww_mean = Eigen::Matrix3d::Zero();  ///< (1/dt) ∫ ω ωᵀ dt over the interval, rad²/s²
 };
 
-/// The gimbal part of the motion from encoder rates, plus the Earth rate seen in s.
+/// The gimbal part of the motion from the encoders, plus the Earth rate seen in s (taken as
+/// constant over the interval). Within the interval each gimbal angle is the cubic (Hermite)
+/// through the encoder angles at both ends with the differentiator's rates there
+/// (rotation/encoder.hpp), exact while the gimbal's angle is a quadratic over the samples the
+/// rates come from (rest, cruise, constant acceleration); ww_mean integrates ω ωᵀ of it with a
+/// 4-point Gauss–Legendre rule (exact for that cubic at constant θ_z).
 IntervalMotion interval_motion(const rotation::EncoderRates& enc, const Eigen::Vector3d& w_ie_s);
+
+/// The interval mean of K(ω, ω̇) = [ω̇]× + [ω]×² (models::lever_arm_matrix): 
+/// [(ω_end − ω_start)/dt]× + W − tr(W) I with W = ww_mean, so that dt·K̄ r is the exact
+/// lever-arm velocity increment of r (what the error model integrates over the interval).
+Eigen::Matrix3d mean_lever_arm_matrix(const IntervalMotion& motion, double dt);
 
 class SensorCompensator {
  public:

@@ -1,5 +1,6 @@
 #include "rotation/encoder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -13,6 +14,27 @@ double wrap_pi(double a) {
   return r;
 }
 
+double end_derivative(const double* t, const double* y, int n) {
+  const int l = n - 1;
+  double d = 0.0;
+  for (int j = 0; j < n; ++j) {
+    if (j == l) {
+      double sum = 0.0;
+      for (int m = 0; m < l; ++m) sum += 1.0 / (t[l] - t[m]);
+      d += y[l] * sum;
+      continue;
+    }
+    double num = 1.0, den = 1.0;
+    for (int m = 0; m < n; ++m) {
+      if (m == j) continue;
+      den *= t[j] - t[m];
+      if (m != l) num *= t[l] - t[m];
+    }
+    d += y[j] * num / den;
+  }
+  return d;
+}
+
 bool EncoderDifferentiator::push(double t, double enc_x, double enc_z, EncoderRates& out) {
   if (n_ == 0) {
     t_prev_ = t;
@@ -22,6 +44,14 @@ bool EncoderDifferentiator::push(double t, double enc_x, double enc_z, EncoderRa
     wx_prev_ = wz_prev_ = 0.0;
     dt_prev_ = 0.0;
     n_ = 1;
+    nh_ = 1;
+    ht_.setZero();
+    hx_.setZero();
+    hz_.setZero();
+    ht_[3] = t;
+    hx_[3] = enc_x;
+    hz_[3] = enc_z;
+    cx_end_ = cz_end_ = 0.0;
     return false;
   }
   const double dt = t - t_prev_;
@@ -51,6 +81,31 @@ bool EncoderDifferentiator::push(double t, double enc_x, double enc_z, EncoderRa
     out.at_end.accel_z = az;
     out.at_end.rate_x = wx + 0.5 * dt * ax;
     out.at_end.rate_z = wz + 0.5 * dt * az;
+  }
+  // cubic through the last four angles (relative to the newest, for conditioning)
+  for (int i = 0; i < 3; ++i) {
+    ht_[i] = ht_[i + 1];
+    hx_[i] = hx_[i + 1];
+    hz_[i] = hz_[i + 1];
+  }
+  ht_[3] = t;
+  hx_[3] = ux;
+  hz_[3] = uz;
+  nh_ = std::min(nh_ + 1, 4);
+  {
+    const int off = 4 - nh_;
+    double tt[4], yx[4], yz[4];
+    for (int i = 0; i < nh_; ++i) {
+      tt[i] = ht_[off + i] - t;
+      yx[i] = hx_[off + i] - ux;
+      yz[i] = hz_[off + i] - uz;
+    }
+    out.cubic_rate_x = end_derivative(tt, yx, nh_);
+    out.cubic_rate_z = end_derivative(tt, yz, nh_);
+    out.cubic_rate_x_start = nh_ == 2 ? out.cubic_rate_x : cx_end_;
+    out.cubic_rate_z_start = nh_ == 2 ? out.cubic_rate_z : cz_end_;
+    cx_end_ = out.cubic_rate_x;
+    cz_end_ = out.cubic_rate_z;
   }
   rx_end_ = out.at_end.rate_x;
   rz_end_ = out.at_end.rate_z;

@@ -1,5 +1,6 @@
 rins_add_test(test_rotation test_rotation.cpp)
 rins_add_test(test_servo_profile test_servo_profile.cpp)
+rins_add_test(test_servo_lever_arm test_servo_lever_arm.cpp)
 rins_add_test(test_simulator test_simulator.cpp)
 rins_add_test(test_error_model test_error_model.cpp)
 rins_add_test(test_no_allocation test_no_allocation.cpp)
