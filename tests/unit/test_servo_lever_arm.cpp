@@ -24,7 +24,11 @@ models::SimulatorConfig servo_config(const rotation::Servo& servo, double durati
   config::Scenario s = load_shipped("zhang2015");
   make_ideal(s);
   s.sim.duration_s = duration_s;
+  // the paper's kinds of turn, short: two reversing Z turns without a dwell between them, then a flip
   s.sim.scheme.start_dwell_s = 1.0123;  // kinks off the sample grid
+  s.sim.scheme.segments = {{rotation::Axis::Z, 45 * kDeg, 6 * kDeg, 6 * kDeg, 0.0},
+                           {rotation::Axis::Z, -45 * kDeg, 6 * kDeg, 6 * kDeg, 0.5},
+                           {rotation::Axis::X, 180 * kDeg, 30 * kDeg, 30 * kDeg, 1.0}};
   s.sim.scheme.servo = servo;
   s.sim.truth.lever_arm[1] = Eigen::Vector3d(0.004, 0.015, -0.010);
   s.sim.truth.lever_arm[2] = Eigen::Vector3d(-0.006, -0.012, 0.022);
@@ -49,7 +53,7 @@ Eigen::Vector3d fine_lever_arm_dv(const models::Simulator& sim, double t0, doubl
 void check_simulator(const rotation::Servo& servo, const char* label) {
   // the same run with and without lever arms: the difference of the velocity increments is the
   // lever-arm part of the specific force, integrated by the simulator
-  models::SimulatorConfig with = servo_config(servo, 30.0), without = with;
+  models::SimulatorConfig with = servo_config(servo, 27.0), without = with;
   without.truth.lever_arm = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   models::Simulator a(with), b(without);
   models::ImuSample sa, sb;
@@ -85,7 +89,7 @@ TEST(ServoSimulator, SCurveLeverArmForceMatchesAFineIntegration) {
 // trapezoid (quadratic angle) or a jerk phase of an S-curve (cubic angle).
 TEST(ServoCompensationTerms, ExactOnPolynomialPieces) {
   for (const rotation::Servo servo : {rotation::Servo{}, rotation::Servo{rotation::TurnShape::SCurve, 0.4, 0.0}}) {
-    models::Simulator sim(servo_config(servo, 30.0));
+    models::Simulator sim(servo_config(servo, 27.0));
     rotation::EncoderDifferentiator d;
     rotation::EncoderRates enc;
     d.push(0.0, sim.initial_sample().enc_x, sim.initial_sample().enc_z, enc);
@@ -121,8 +125,9 @@ TEST(ServoCompensationTerms, ExactOnPolynomialPieces) {
                 rotation::shape_name(servo.shape), checked, worst_w, worst_ww, worst_mean_sq);
     EXPECT_GT(checked, 100);
     EXPECT_LT(worst_w, 1e-9);
-    // ω × r of 1e-9 rad/s with r = 25 mm: 2.5e-11 m/s; the centripetal term exact to round-off
-    EXPECT_LT(worst_ww, 1e-12);
+    // ω × r of 1e-9 rad/s with r = 25 mm: 2.5e-11 m/s; 1e-10 rad²/s² in ww_mean: 1.3e-13 m/s per
+    // 50 ms interval at 25 mm (the S-curve's angles carry round-off of ~1e-13 rad from its kink sums)
+    EXPECT_LT(worst_ww, 1e-10);
   }
 }
 
