@@ -9,6 +9,7 @@
 #include <random>
 
 #include "models/units.hpp"
+#include "rotation/encoder.hpp"
 #include "rotation/scheme.hpp"
 
 namespace rins::rotation {
@@ -142,6 +143,19 @@ TEST(ServoProfile, MotionAndCutsCoverTheTail) {
   // without a lag the cuts are the breakpoints
   const Profile q(servo_scheme(TurnShape::Trapezoid, 0.0, 0.0), 40.0);
   EXPECT_EQ(q.next_cut(3.0), q.next_breakpoint(3.0));
+}
+
+TEST(EncoderCubic, EndDerivativeIsExactForCubicsOnAnUnevenGrid) {
+  // p(t) = 0.3 − 1.2 t + 0.7 t² − 2.5 t³, p'(t) = −1.2 + 1.4 t − 7.5 t²; nodes 0.00, 0.048, 0.101, 0.150
+  const double t[4] = {0.0, 0.048, 0.101, 0.150};
+  double y[4];
+  for (int i = 0; i < 4; ++i) y[i] = 0.3 - 1.2 * t[i] + 0.7 * t[i] * t[i] - 2.5 * t[i] * t[i] * t[i];
+  EXPECT_NEAR(end_derivative(t, y, 4), -1.2 + 1.4 * 0.150 - 7.5 * 0.150 * 0.150, 1e-12);
+  // fewer nodes: the quadratic and the chord through the last ones
+  const double q[3] = {0.3 - 1.2 * t[1] + 0.7 * t[1] * t[1], 0.3 - 1.2 * t[2] + 0.7 * t[2] * t[2],
+                       0.3 - 1.2 * t[3] + 0.7 * t[3] * t[3]};
+  EXPECT_NEAR(end_derivative(t + 1, q, 3), -1.2 + 1.4 * 0.150, 1e-12);
+  EXPECT_NEAR(end_derivative(t + 2, q + 1, 2), (q[2] - q[1]) / (t[3] - t[2]), 1e-12);
 }
 
 TEST(ServoProfile, RejectsImpossibleServo) {
