@@ -51,7 +51,7 @@ void RotatingBlocksT<L>::accumulate(const ErrorModelPoint& p, double dt) {
   // the six biases (common_head<L>): −C Ĝ on δε, +C Ĉ_a_s on δ∇
   cal.template block<3, 3>(0, 0).noalias() -= dt * CG;
   cal.template block<3, 3>(3, 3).noalias() += dt * CA;
-  const Eigen::Matrix3d K = models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
+  const Eigen::Matrix3d K = p.K ? *p.K : models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
   for (int k = 6; k < L::kCal; ++k) {
     const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
     switch (s.q) {
