@@ -52,6 +52,18 @@ find_package(NLopt REQUIRED)
 # The scenario loader and the command line.
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+# Optional: Monte Carlo over processes (`mpirun -np N rins consistency|tune|study`). Found, it is
+# linked into the `rins` binary only (tools/processes.cpp), never into the libraries; not found,
+# everything builds as without it. -DRINS_MPI=OFF leaves it out even where it is installed.
+option(RINS_MPI "use MPI in the rins command line when found" ON)
+if(RINS_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "rins: MPI ${MPI_CXX_VERSION} found: rins runs Monte Carlo over mpirun ranks")
+else()
+  message(STATUS "rins: MPI not found or RINS_MPI=OFF: rins runs on threads only")
+endif()
 
 # Imported-style interface targets for the libraries without a CMake package on Debian 12;
 # exported with the package so that an embedder's link line names them.

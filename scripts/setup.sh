@@ -23,7 +23,11 @@ esac
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake libeigen3-dev libgeographiclib-dev libsuitesparse-dev libyaml-cpp-dev
-  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy)
+  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy
+  libopenmpi-dev openmpi-bin)
+# libopenmpi-dev/openmpi-bin: Monte Carlo over processes (`mpirun -np N rins consistency`); optional
+# at build time (CMake builds without MPI when it is not found), installed here so that the build
+# has it and the test cli_consistency_mpi runs instead of skipping.
 # The test suite's short fuzzing campaign (tests/fuzz, test fuzz_short) needs clang and libFuzzer.
 if [[ $mode == test ]]; then
   packages+=(clang libclang-rt-14-dev)

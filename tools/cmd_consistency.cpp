@@ -2,6 +2,10 @@
 // (docs/DESIGN.md §3.4).
 
 #include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <functional>
+#include <stdexcept>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +19,7 @@
 
 #include "filter/analysis/consistency.hpp"
 #include "tools/commands.hpp"
+#include "tools/processes.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -123,15 +128,19 @@ void add_options(CLI::App& sub, Options& opt) {
       ->check(CLI::Range(0, 1024));
   sub.add_option("--out", opt.out, "output directory")->capture_default_str();
   sub.footer(
-      "Tests. A NEES check whose states are all driven by process noise ('epochs': with the shipped tuning "
-      "attitude, velocity, position, gyro_bias, accel_bias) passes if the fraction of the epochs from --skip-s "
-      "whose average NEES is inside its two-sided 95 % bounds is >= --min-fraction; so do the NIS and (for the "
-      "autocorrelations inside ±1.96/√K) the whiteness. A check with a state of zero process noise ('constant': a "
-      "random constant, with the shipped tuning dbeta, lever_arm_y, lever_arm_z and the whole state) keeps one "
-      "error draw per run and is informed only when the rotation excites it, so its per-epoch fraction is a few "
-      "correlated trials whatever --runs; it passes if the average NEES of the last epoch (an average of N "
-      "independent chi-square variables) is inside its two-sided 99 % bounds and the time-mean of the average NEES "
-      "is inside the per-epoch 95 % bounds. Each line of the table names its test, figure and bounds.\n" +
+      "Tests. A NEES check is 'epochs' when its error decorrelates within the run: every state driven by process "
+      "noise and K_eff, the effective number of independent epochs per run measured from the runs (the pooled "
+      "per-epoch variance of the NEES over the variance of the runs' time-means), at least 9p(1-p)/(p-f)^2 for "
+      "p = 0.95 and f = --min-fraction (171 for f = 0.9); it passes if the fraction of the epochs from --skip-s whose "
+      "average NEES is inside its two-sided 95 % bounds is >= f. So do the NIS and (for the autocorrelations inside "
+      "±1.96/√K) the whiteness. A check with a state of zero process noise ('constant': with the shipped tuning "
+      "dbeta, lever_arm_y, lever_arm_z and the whole state) or with K_eff below that ('slow': e.g. a drift the "
+      "scheme observes weakly, the unobservable position) keeps about one error draw per run, so its per-epoch "
+      "fraction is a few correlated trials whatever --runs; it passes if the average NEES of the last epoch (an "
+      "average of N independent chi-square variables) is inside its two-sided 99 % bounds and the time-mean average "
+      "NEES is inside dof ± t(N-1, 99.5 %) times its standard error, the spread of the runs' own time-means over "
+      "sqrt(N) (every correlation within a run is in it). Each line of the table names its test, figure and "
+      "bounds.\n" +
       exit_status_line() + "\nExit status " + std::to_string(kInconsistent) +
       ": the filter is inconsistent: a gated check fails its test.");
 }
@@ -152,13 +161,13 @@ struct Gate {
 std::string interval(const filter::Interval& b) { return "[" + fixed(b.lower, 3) + ", " + fixed(b.upper, 3) + "]"; }
 
 /// The test of NEES check `c` and its figures against their bounds, as the table's last column says it.
-std::string nees_verdict(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, std::size_t c,
-                         double min_fraction) {
-  if (r.test[c] == filter::NeesTest::PerEpoch)
+std::string nees_verdict(const filter::ConsistencyResult& r, filter::NeesAt at, std::size_t c, double min_fraction) {
+  const filter::NeesSeries& ns = r.at(at);
+  if (filter::nees_test_applied(r, at, static_cast<int>(c), min_fraction) == filter::NeesTest::PerEpoch)
     return "inside " + fixed(ns.inside[c], 3) + (ns.inside[c] >= min_fraction ? " >= " : " < ") + fixed(min_fraction, 2);
-  const bool last_ok = r.last_bounds[c].contains(ns.last[c]), mean_ok = r.nees_bounds[c].contains(ns.mean[c]);
+  const bool last_ok = r.last_bounds[c].contains(ns.last[c]), mean_ok = ns.mean_band[c].contains(ns.mean[c]);
   return "last " + fixed(ns.last[c], 3) + (last_ok ? " in " : " NOT in ") + interval(r.last_bounds[c]) + ", mean " +
-         fixed(ns.mean[c], 3) + (mean_ok ? " in " : " NOT in ") + interval(r.nees_bounds[c]);
+         fixed(ns.mean[c], 3) + (mean_ok ? " in " : " NOT in ") + interval(ns.mean_band[c]);
 }
 
 /// The checks, one a row: NEES of each block (`ns`, gated; `other`: at the other side of the ZUPTs), NIS, whiteness.
@@ -167,23 +176,25 @@ void print_table(std::ostream& os, const filter::ConsistencyResult& r, const fil
   const filter::NeesAt at = prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior;
   os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
      << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("last", 10) << pad(prior ? "after" : "before", 8)
-     << pad("test", 10) << pad("gate", 6) << "  figure against its bounds\n";
+     << pad("K_eff", 8) << pad("test", 10) << pad("gate", 6) << "  figure against its bounds\n";
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
     const std::string name(filter::nees_check_name(c));
-    const std::string verdict = nees_verdict(r, ns, ci, gate.min_fraction);
+    const std::string verdict = nees_verdict(r, at, ci, gate.min_fraction);
+    const filter::NeesTest test = filter::nees_test_applied(r, at, c, gate.min_fraction);
     const bool pass = filter::nees_check_passes(r, at, c, gate.min_fraction);
     os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
        << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
        << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
        << pad(fixed(ns.last[ci], 3), 10) << pad(fixed(other.mean[ci], 3), 8)
-       << pad(filter::nees_test_name(r.test[ci]), 10) << pad(gate(name, pass, verdict), 6) << "  " << verdict << '\n';
+       << pad(fixed(ns.keff[ci], 1), 8) << pad(filter::nees_test_name(test), 10) << pad(gate(name, pass, verdict), 6)
+       << "  " << verdict << '\n';
   }
   const std::string nis_verdict = "inside " + fixed(r.nis_inside, 3) + (r.nis_inside >= gate.min_fraction ? " >= " : " < ") +
                                   fixed(gate.min_fraction, 2);
   os << pad(kNis, 13, true) << pad("3", 4) << pad(fixed(r.nis_mean, 3), 10) << pad(fixed(r.nis_bounds.lower, 3), 10)
      << pad(fixed(r.nis_bounds.upper, 3), 10) << pad(fixed(r.nis_inside, 3), 8) << pad(fixed(r.nis_below, 3), 8)
-     << pad(fixed(r.nis_above, 3), 8) << pad("", 10) << pad("", 8) << pad("epochs", 10)
+     << pad(fixed(r.nis_above, 3), 8) << pad("", 10) << pad("", 8) << pad("", 8) << pad("epochs", 10)
      << pad(gate(kNis, r.nis_inside >= gate.min_fraction, nis_verdict), 6) << "  " << nis_verdict << '\n';
   os << pad(kWhiteness, 13, true) << "  autocorrelation of the normalized ZUPT innovations, lags 1.." << r.lags << ": "
      << fixed(r.whiteness_inside, 3) << " inside +-" << fixed(r.whiteness_bound, 4) << " (1.96/sqrt K), mean rho(1) "
@@ -192,43 +203,96 @@ void print_table(std::ostream& os, const filter::ConsistencyResult& r, const fil
              "inside " + fixed(r.whiteness_inside, 3) + " < " + fixed(gate.min_fraction, 2))
      << '\n';
   os << "tests: epochs = fraction of the epochs whose ANEES is inside the per-epoch " << fixed(100 * r.confidence, 0)
-     << " % bounds >= --min-fraction; constant (a state of the check with zero process noise, a random constant "
-        "informed only when the rotation excites it) = the last epoch's ANEES inside its two-sided "
-     << fixed(100 * r.final_confidence, 0) << " % bounds and the time-mean ANEES inside the per-epoch bounds\n";
+     << " % bounds >= --min-fraction, for a check that decorrelates within the run (K_eff, independent epochs per "
+        "run, >= "
+     << fixed(filter::min_effective_epochs(r.confidence, gate.min_fraction), 0)
+     << "); constant (a state with zero process noise) and slow (K_eff below that) = the last epoch's ANEES inside "
+        "its two-sided "
+     << fixed(100 * r.final_confidence, 0)
+     << " % chi-square bounds and the time-mean ANEES inside dof +- t * its standard error from the runs' "
+        "time-means\n";
 }
 
 /// A figure of summary.csv: empty where the runs gave none (NaN: no epoch to average).
 CsvCell figure(double v) { return std::isnan(v) ? CsvCell() : CsvCell(v); }
 
 /// DIR/summary.csv: the table's numbers.
-void write_summary(const filter::ConsistencyResult& r, const filter::NeesSeries& ns, const filter::NeesSeries& other,
-                   OutputFolder& dir) {
+void write_summary(const filter::ConsistencyResult& r, filter::NeesAt at, double min_fraction, OutputFolder& dir) {
+  const filter::NeesSeries& ns = r.at(at);
+  const filter::NeesSeries& other = r.at(at == filter::NeesAt::Prior ? filter::NeesAt::Posterior : filter::NeesAt::Prior);
   CsvWriter s(dir.temp("summary.csv").string(),
               {"check", "dof", "mean", "lower", "upper", "inside", "below", "above", "mean_other", "test", "last",
-               "last_lower", "last_upper"});
+               "last_lower", "last_upper", "keff", "mean_se", "mean_lower", "mean_upper"});
   for (int c = 0; c < filter::kNeesChecks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
     s.write_cells({filter::nees_check_name(c), static_cast<double>(filter::nees_check_dof(c)), figure(ns.mean[ci]),
                    r.nees_bounds[ci].lower, r.nees_bounds[ci].upper, figure(ns.inside[ci]), figure(ns.below[ci]),
-                   figure(ns.above[ci]), figure(other.mean[ci]), filter::nees_test_name(r.test[ci]),
-                   figure(ns.last[ci]), r.last_bounds[ci].lower, r.last_bounds[ci].upper});
+                   figure(ns.above[ci]), figure(other.mean[ci]), filter::nees_test_name(filter::nees_test_applied(r, at, c, min_fraction)),
+                   figure(ns.last[ci]), r.last_bounds[ci].lower, r.last_bounds[ci].upper, figure(ns.keff[ci]),
+                   figure(ns.mean_se[ci]), figure(ns.mean_band[ci].lower), figure(ns.mean_band[ci].upper)});
   }
   s.write_cells({"nis", 3.0, figure(r.nis_mean), r.nis_bounds.lower, r.nis_bounds.upper, figure(r.nis_inside),
-                 figure(r.nis_below), figure(r.nis_above), CsvCell(), "epochs", CsvCell(), CsvCell(), CsvCell()});
+                 figure(r.nis_below), figure(r.nis_above), CsvCell(), "epochs", CsvCell(), CsvCell(), CsvCell(), CsvCell(),
+                 CsvCell(), CsvCell(), CsvCell()});
   s.write_cells({"whiteness", CsvCell(), figure(r.mean_rho1), -r.whiteness_bound, r.whiteness_bound,
                  figure(r.whiteness_inside), CsvCell(), CsvCell(), CsvCell(), CsvCell(), CsvCell(), CsvCell(),
-                 CsvCell()});
+                 CsvCell(), CsvCell(), CsvCell(), CsvCell(), CsvCell()});
   s.close();
 }
 
-/// The Monte Carlo runs of the scenario with the filter as the options change it.
+/// The Monte Carlo runs of the scenario with the filter as the options change it: on threads in
+/// this process, or, under mpirun, run j on rank j mod size (each on its threads), the traces
+/// gathered and reduced in run order on rank 0 — the same numbers as one process. Only rank 0's
+/// result is meaningful; a run's failure on any rank is thrown on every rank.
 filter::ConsistencyResult run_monte_carlo(const filter::SimulationSetup& setup, const filter::ConsistencyOptions& mc) {
+  const Processes& procs = processes();
   Progress progress("consistency");
   std::mutex m;
-  return filter::run_consistency(setup, mc, [&](double f) {
+  auto report = [&](double f) {
     const std::lock_guard lock(m);
     progress.update(f);
-  });
+  };
+  if (!procs.distributed()) return filter::run_consistency(setup, mc, report);
+  filter::check_consistency_options(setup, mc);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<int> mine = runs_of_rank(mc.runs, procs.rank(), procs.size());
+  // this rank's traces, run after run, or 'E' and the error message
+  std::vector<char> bytes{'T'};
+  try {
+    const std::function<void(double)> none;
+    for (const filter::RunTrace& tr : filter::trace_runs(setup, mc, mine, procs.root() ? report : none)) {
+      const std::vector<char> one = filter::pack_trace(tr);
+      const std::uint64_t n = one.size();
+      const char* p = reinterpret_cast<const char*>(&n);
+      bytes.insert(bytes.end(), p, p + sizeof n);
+      bytes.insert(bytes.end(), one.begin(), one.end());
+    }
+  } catch (const std::exception& e) {
+    const std::string what = "rank " + std::to_string(procs.rank()) + ": " + e.what();
+    bytes.assign(1, 'E');
+    bytes.insert(bytes.end(), what.begin(), what.end());
+  }
+  const std::vector<std::vector<char>> all = procs.gather(bytes);
+  if (bytes.front() == 'E') throw std::runtime_error(std::string(bytes.begin() + 1, bytes.end()));
+  if (!procs.root()) return {};
+  std::vector<filter::RunTrace> traces(static_cast<std::size_t>(mc.runs));
+  for (int rank = 0; rank < procs.size(); ++rank) {
+    const std::vector<char>& b = all[static_cast<std::size_t>(rank)];
+    if (b.front() == 'E') throw std::runtime_error(std::string(b.begin() + 1, b.end()));
+    std::size_t at = 1;
+    for (int j : runs_of_rank(mc.runs, rank, procs.size())) {
+      std::uint64_t n = 0;
+      if (b.size() < at + sizeof n) throw std::logic_error("consistency: a rank sent fewer traces than runs");
+      std::memcpy(&n, b.data() + at, sizeof n);
+      at += sizeof n;
+      if (b.size() - at < n) throw std::logic_error("consistency: a rank's trace is cut");
+      traces[static_cast<std::size_t>(j)] = filter::unpack_trace(b.data() + at, static_cast<std::size_t>(n));
+      at += static_cast<std::size_t>(n);
+    }
+  }
+  filter::ConsistencyResult r = filter::reduce_consistency(setup, mc, traces);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
 }
 
 ExitCode run(const Options& opt) {
@@ -241,10 +305,23 @@ ExitCode run(const Options& opt) {
   setup.filter = filter::scale_noise(setup.filter, opt.noise_scale);
   filter::ConsistencyOptions mc = opt.mc;
   mc.first_seed = scenario.sim.seed;
-  OutputFolder folder(opt.out, "consistency");
-  const std::filesystem::path& dir = folder.dir();
-  write_resolved_beside(scenario, folder);
+  // Under mpirun only rank 0 writes; a failure to set up its output waits for the gather, so that
+  // no rank is left blocked in it.
+  const Processes& procs = processes();
+  std::optional<OutputFolder> out;
+  std::exception_ptr early;
+  if (procs.root()) try {
+      out.emplace(opt.out, "consistency");
+      write_resolved_beside(scenario, *out);
+    } catch (...) {
+      if (!procs.distributed()) throw;
+      early = std::current_exception();
+    }
   const filter::ConsistencyResult r = run_monte_carlo(setup, mc);
+  if (early) std::rethrow_exception(early);
+  if (!procs.root()) return kOk;  // a helper rank: its share of the runs, no output
+  OutputFolder& folder = *out;
+  const std::filesystem::path& dir = folder.dir();
   if (r.health_failures > 0)
     throw NumericalError("consistency: " + std::to_string(r.health_failures) +
                          " covariance health failures in the runs (a covariance entry not finite or a variance not > "
@@ -266,7 +343,7 @@ ExitCode run(const Options& opt) {
     os << "NIS: " << r.nis_excluded << " grid epochs left out (ZUPT rejected by the gate in some run)\n";
   os << "wall time " << fixed(r.wall_s, 1) << " s; " << r.health_failures << " covariance health failures\n"
      << "  " << (dir / "nees.csv").string() << "\n  " << (dir / "nis.csv").string() << '\n';
-  write_summary(r, ns, other, folder);
+  write_summary(r, prior ? filter::NeesAt::Prior : filter::NeesAt::Posterior, gate.min_fraction, folder);
   if (gate.failed.empty()) {
     os << "consistent: every gated check passes its test\n";
   } else {

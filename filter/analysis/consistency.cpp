@@ -5,6 +5,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -70,6 +71,51 @@ double chi2_quantile(double p, double dof) {
   return 0.5 * (lo + hi);
 }
 
+double regularized_beta(double a, double b, double x) {
+  if (!(a > 0.0) || !(b > 0.0) || !(x >= 0.0 && x <= 1.0))
+    throw std::invalid_argument("regularized_beta: need a, b > 0 and 0 <= x <= 1");
+  if (x == 0.0 || x == 1.0) return x;
+  if (x > (a + 1.0) / (a + b + 2.0)) return 1.0 - regularized_beta(b, a, 1.0 - x);
+  const double log_prefix = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  constexpr double kTiny = 1e-300, kEps = 1e-16;
+  double c = 1.0, d = 1.0 - (a + b) * x / (a + 1.0);
+  if (std::abs(d) < kTiny) d = kTiny;
+  d = 1.0 / d;
+  double h = d;
+  for (int m = 1; m < 100000; ++m) {
+    for (int half = 0; half < 2; ++half) {
+      const double num = half == 0 ? m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m))
+                                   : -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
+      d = 1.0 + num * d;
+      if (std::abs(d) < kTiny) d = kTiny;
+      c = 1.0 + num / c;
+      if (std::abs(c) < kTiny) c = kTiny;
+      d = 1.0 / d;
+      h *= d * c;
+      if (half == 1 && std::abs(d * c - 1.0) < kEps) return std::exp(log_prefix) * h / a;
+    }
+  }
+  return std::exp(log_prefix) * h / a;
+}
+
+double student_t_quantile(double p, double nu) {
+  if (!(p > 0.0 && p < 1.0) || !(nu > 0.0) || !std::isfinite(nu))
+    throw std::invalid_argument("student_t_quantile: need 0 < p < 1 and nu > 0");
+  if (p < 0.5) return -student_t_quantile(1.0 - p, nu);
+  auto upper_tail = [&](double t) { return 0.5 * regularized_beta(0.5 * nu, 0.5, nu / (nu + t * t)); };
+  const double q = 1.0 - p;
+  double lo = 0.0, hi = 1.0;
+  while (upper_tail(hi) > q) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  for (int i = 0; i < 400 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (upper_tail(mid) > q ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 Interval average_chi2_bounds(int runs, int dof, double confidence) {
   if (runs < 1 || dof < 1 || !(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("average_chi2_bounds: need runs >= 1, dof >= 1, 0 < confidence < 1");
@@ -130,13 +176,28 @@ NeesTest nees_check_test(int check, const FilterConfig& cfg) {
   return constant ? NeesTest::RandomConstant : NeesTest::PerEpoch;
 }
 
-std::string_view nees_test_name(NeesTest t) { return t == NeesTest::PerEpoch ? "epochs" : "constant"; }
+std::string_view nees_test_name(NeesTest t) {
+  return t == NeesTest::PerEpoch ? "epochs" : t == NeesTest::RandomConstant ? "constant" : "slow";
+}
+
+double min_effective_epochs(double confidence, double min_fraction) {
+  if (!(min_fraction < confidence)) return std::numeric_limits<double>::infinity();
+  const double gap = confidence - min_fraction;
+  return 9.0 * confidence * (1.0 - confidence) / (gap * gap);
+}
+
+NeesTest nees_test_applied(const ConsistencyResult& r, NeesAt at, int check, double min_fraction) {
+  const std::size_t c = static_cast<std::size_t>(check);
+  const NeesTest model = r.test.at(c);
+  if (model != NeesTest::PerEpoch) return model;
+  return r.at(at).keff[c] < min_effective_epochs(r.confidence, min_fraction) ? NeesTest::Slow : NeesTest::PerEpoch;
+}
 
 bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double min_fraction) {
   const std::size_t c = static_cast<std::size_t>(check);
   const NeesSeries& ns = r.at(at);
-  if (r.test.at(c) == NeesTest::PerEpoch) return ns.inside[c] >= min_fraction;
-  return r.last_bounds[c].contains(ns.last[c]) && r.nees_bounds[c].contains(ns.mean[c]);
+  if (nees_test_applied(r, at, check, min_fraction) == NeesTest::PerEpoch) return ns.inside[c] >= min_fraction;
+  return r.last_bounds[c].contains(ns.last[c]) && ns.mean_band[c].contains(ns.mean[c]);
 }
 
 namespace {
@@ -209,16 +270,6 @@ void before_zupt(Vector& e, Matrix& P, const Eigen::Vector3d& r, double r2) {
   e += K * r;
   P += K * S * K.transpose();
 }
-
-struct RunTrace {
-  std::array<std::vector<std::array<double, kNeesChecks>>, 2> nees;  // [NeesAt]
-  std::vector<double> t, nis_t, nis;
-  std::vector<char> nis_accepted;
-  std::vector<Eigen::Vector3d> rho;  // lags 1..L
-  std::size_t K = 0;
-  double max_nis_mismatch = 0.0;
-  std::uint64_t health_failures = 0;
-};
 
 RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, std::uint64_t seed) {
   const DrawnRun d = draw_run(setup, seed);
@@ -308,7 +359,7 @@ std::string num(double v) {
 }
 
 /// Throws std::invalid_argument on options or a filter configuration the check cannot take.
-void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
+void check_consistency_options_impl(const SimulationSetup& setup, const ConsistencyOptions& o) {
   if (o.runs < 2) throw std::invalid_argument("consistency: need at least 2 runs");
   if (!(o.epoch_s > 0.0) || !std::isfinite(o.epoch_s)) throw std::invalid_argument("consistency: epoch must be > 0 s");
   if (!(o.skip_s >= 0.0) || !(o.skip_s < setup.sim.duration_s))
@@ -331,20 +382,26 @@ void check_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
   validate(setup.filter);
 }
 
-/// The runs' traces, run j with seed first_seed + j, on o.threads threads (0: one per core); the
-/// first failure of a run is rethrown.
+}  // namespace
+
+void check_consistency_options(const SimulationSetup& setup, const ConsistencyOptions& o) {
+  check_consistency_options_impl(setup, o);
+}
+
 std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const ConsistencyOptions& o,
-                                 const std::function<void(double)>& progress) {
-  const int n = o.runs;
-  std::vector<RunTrace> traces(static_cast<std::size_t>(n));
+                                 const std::vector<int>& runs, const std::function<void(double)>& progress) {
+  const int n = static_cast<int>(runs.size());
+  std::vector<RunTrace> traces(runs.size());
+  if (n == 0) return traces;
   std::atomic<int> next{0};
   std::mutex mutex;
   std::exception_ptr error;
   int done = 0;
   auto worker = [&] {
-    for (int j; (j = next++) < n;) {
+    for (int i; (i = next++) < n;) {
+      const std::size_t si = static_cast<std::size_t>(i);
       try {
-        traces[static_cast<std::size_t>(j)] = trace_run(setup, o, o.first_seed + static_cast<std::uint64_t>(j));
+        traces[si] = trace_run(setup, o, o.first_seed + static_cast<std::uint64_t>(runs[si]));
       } catch (...) {
         const std::lock_guard lock(mutex);
         if (!error) error = std::current_exception();
@@ -366,6 +423,44 @@ std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const Consistency
   return traces;
 }
 
+namespace {
+
+/// NeesSeries::mean_se, mean_band and keff of evaluation point `a`, from the runs' time-means
+/// (accumulated in run order).
+void time_mean_spread(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r,
+                      std::size_t a) {
+  const std::size_t n = traces.size(), ne = r.t.size(), nc = static_cast<std::size_t>(kNeesChecks);
+  NeesSeries& ns = r.nees[a];
+  std::vector<std::array<double, kNeesChecks>> m(n);  // per run: the time-mean
+  std::vector<std::array<double, kNeesChecks>> sq(ne);  // per epoch: Σ_j (NEES_j − ANEES)²
+  std::size_t used = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    m[j].fill(0.0);
+    used = 0;
+    for (std::size_t k = 0; k < ne; ++k) {
+      if (r.t[k] < o.skip_s) continue;
+      ++used;
+      for (std::size_t c = 0; c < nc; ++c) {
+        const double v = traces[j].nees[a][k][c];
+        m[j][c] += v;
+        sq[k][c] += (v - ns.anees[k][c]) * (v - ns.anees[k][c]);
+      }
+    }
+  }
+  const double t = student_t_quantile(0.5 * (1.0 + o.final_confidence), static_cast<double>(n - 1));
+  for (std::size_t c = 0; c < nc; ++c) {
+    double mean = 0.0, var = 0.0, pooled = 0.0;
+    for (std::size_t j = 0; j < n; ++j) mean += (m[j][c] /= static_cast<double>(used)) / static_cast<double>(n);
+    for (std::size_t j = 0; j < n; ++j) var += (m[j][c] - mean) * (m[j][c] - mean) / static_cast<double>(n - 1);
+    for (std::size_t k = 0; k < ne; ++k)
+      if (r.t[k] >= o.skip_s) pooled += sq[k][c] / static_cast<double>(n - 1) / static_cast<double>(used);
+    const double dof = nees_check_dof(static_cast<int>(c));
+    ns.mean_se[c] = std::sqrt(var / static_cast<double>(n));
+    ns.mean_band[c] = {dof - t * ns.mean_se[c], dof + t * ns.mean_se[c]};
+    ns.keff[c] = var > 0.0 ? std::min(static_cast<double>(used), pooled / var) : static_cast<double>(used);
+  }
+}
+
 /// The average NEES of every check before and after the ZUPTs, and its fractions in the bounds.
 void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
   const int n = r.runs;
@@ -382,6 +477,7 @@ void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& 
       for (std::size_t k = 0; k < ne; ++k)
         for (std::size_t c = 0; c < static_cast<std::size_t>(kNeesChecks); ++c) ns.anees[k][c] += tr.nees[a][k][c] / n;
     }
+    time_mean_spread(traces, o, r, a);
     for (std::size_t c = 0; c < static_cast<std::size_t>(kNeesChecks); ++c) {
       Tally tally;
       for (std::size_t k = 0; k < ne; ++k)
@@ -446,12 +542,12 @@ void reduce_whiteness(const std::vector<RunTrace>& traces, const ConsistencyOpti
 
 }  // namespace
 
-ConsistencyResult run_consistency(const SimulationSetup& setup, const ConsistencyOptions& o,
-                                  const std::function<void(double)>& progress) {
-  check_options(setup, o);
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<RunTrace> traces = trace_runs(setup, o, progress);
-  // reduce in run order: independent of the number of threads
+ConsistencyResult reduce_consistency(const SimulationSetup& setup, const ConsistencyOptions& o,
+                                     const std::vector<RunTrace>& traces) {
+  if (traces.size() != static_cast<std::size_t>(o.runs) || traces.empty())
+    throw std::invalid_argument("consistency: " + std::to_string(traces.size()) + " traces for " +
+                                std::to_string(o.runs) + " runs");
+  // reduce in run order: independent of the number of threads and processes
   ConsistencyResult r;
   r.runs = o.runs;
   r.confidence = o.confidence;
@@ -465,8 +561,110 @@ ConsistencyResult run_consistency(const SimulationSetup& setup, const Consistenc
   }
   reduce_nis(traces, o, r);
   reduce_whiteness(traces, o, r);
+  return r;
+}
+
+ConsistencyResult run_consistency(const SimulationSetup& setup, const ConsistencyOptions& o,
+                                  const std::function<void(double)>& progress) {
+  check_consistency_options(setup, o);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<int> all(static_cast<std::size_t>(o.runs));
+  for (int j = 0; j < o.runs; ++j) all[static_cast<std::size_t>(j)] = j;
+  ConsistencyResult r = reduce_consistency(setup, o, trace_runs(setup, o, all, progress));
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+// ---- traces as bytes -------------------------------------------------------------------------
+
+namespace {
+
+constexpr std::uint64_t kTraceMagic = 0x72696e7374726331ull;  // "rinstrc1"
+
+class ByteWriter {
+ public:
+  template <typename T>
+  void put(const T& v) {
+    const char* p = reinterpret_cast<const char*>(&v);
+    out.insert(out.end(), p, p + sizeof(T));
+  }
+  template <typename T>
+  void put_vector(const std::vector<T>& v) {
+    put(static_cast<std::uint64_t>(v.size()));
+    const char* p = reinterpret_cast<const char*>(v.data());
+    out.insert(out.end(), p, p + v.size() * sizeof(T));
+  }
+  std::vector<char> out;
+};
+
+class ByteReader {
+ public:
+  ByteReader(const char* data, std::size_t size) : p_(data), end_(data + size) {}
+  template <typename T>
+  T get() {
+    T v;
+    take(&v, sizeof(T));
+    return v;
+  }
+  template <typename T>
+  std::vector<T> get_vector() {
+    const std::uint64_t n = get<std::uint64_t>();
+    if (n > static_cast<std::uint64_t>(end_ - p_) / sizeof(T)) fail();
+    std::vector<T> v(static_cast<std::size_t>(n));
+    take(v.data(), v.size() * sizeof(T));
+    return v;
+  }
+  bool done() const { return p_ == end_; }
+  [[noreturn]] static void fail() { throw std::invalid_argument("consistency: a run trace buffer is cut or corrupt"); }
+
+ private:
+  void take(void* dst, std::size_t n) {
+    if (n > static_cast<std::size_t>(end_ - p_)) fail();
+    std::memcpy(dst, p_, n);
+    p_ += n;
+  }
+  const char* p_;
+  const char* end_;
+};
+
+}  // namespace
+
+std::vector<char> pack_trace(const RunTrace& tr) {
+  ByteWriter w;
+  w.put(kTraceMagic);
+  w.put(static_cast<std::uint64_t>(kNeesChecks));
+  for (const auto& v : tr.nees) w.put_vector(v);
+  w.put_vector(tr.t);
+  w.put_vector(tr.nis_t);
+  w.put_vector(tr.nis);
+  w.put_vector(tr.nis_accepted);
+  std::vector<double> rho;
+  for (const Eigen::Vector3d& r : tr.rho) rho.insert(rho.end(), r.data(), r.data() + 3);
+  w.put_vector(rho);
+  w.put(static_cast<std::uint64_t>(tr.K));
+  w.put(tr.max_nis_mismatch);
+  w.put(tr.health_failures);
+  return std::move(w.out);
+}
+
+RunTrace unpack_trace(const char* data, std::size_t size) {
+  ByteReader r(data, size);
+  if (r.get<std::uint64_t>() != kTraceMagic || r.get<std::uint64_t>() != static_cast<std::uint64_t>(kNeesChecks))
+    ByteReader::fail();
+  RunTrace tr;
+  for (auto& v : tr.nees) v = r.get_vector<std::array<double, kNeesChecks>>();
+  tr.t = r.get_vector<double>();
+  tr.nis_t = r.get_vector<double>();
+  tr.nis = r.get_vector<double>();
+  tr.nis_accepted = r.get_vector<char>();
+  const std::vector<double> rho = r.get_vector<double>();
+  if (rho.size() % 3 != 0) ByteReader::fail();
+  for (std::size_t i = 0; i < rho.size(); i += 3) tr.rho.emplace_back(rho[i], rho[i + 1], rho[i + 2]);
+  tr.K = static_cast<std::size_t>(r.get<std::uint64_t>());
+  tr.max_nis_mismatch = r.get<double>();
+  tr.health_failures = r.get<std::uint64_t>();
+  if (!r.done()) ByteReader::fail();
+  return tr;
 }
 
 }  // namespace rins::filter

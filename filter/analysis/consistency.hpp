@@ -32,6 +32,15 @@ double regularized_gamma_p(double a, double x);
 /// std::invalid_argument outside the domain.
 double chi2_quantile(double p, double dof);
 
+/// Regularized incomplete beta function I_x(a, b), for a, b > 0, 0 ≤ x ≤ 1 (Lentz continued
+/// fraction, with the symmetry I_x(a, b) = 1 − I_{1−x}(b, a) where it converges faster).
+double regularized_beta(double a, double b, double x);
+
+/// Quantile of Student's t distribution with `nu` > 0 degrees of freedom: the t with
+/// P(T ≤ t) = p, 0 < p < 1. Bisection on the CDF 1 − I_{ν/(ν+t²)}(ν/2, 1/2)/2 (t > 0) to 1e-12
+/// relative; throws std::invalid_argument outside the domain.
+double student_t_quantile(double p, double nu);
+
 struct Interval {
   double lower = 0.0, upper = 0.0;
   bool contains(double v) const { return v >= lower && v <= upper; }
@@ -75,23 +84,35 @@ std::string_view nees_check_name(int check);  ///< "state", then DefaultLayout::
 int nees_check_dof(int check);
 
 /// Which test judges a NEES check. The per-epoch fraction inside the bounds is a fair test only if
-/// the check's error decorrelates within the run. A random constant (a state of the check with
-/// zero process-noise density in the filter: with the shipped tuning Δβ and the lever arms,
-/// dbeta_rw = lever_arm_rw = 0) keeps one error draw per run and is informed only when the
-/// rotation excites it (the X flips, ~10 min apart): its ANEES moves in steps that far apart, so
+/// the check's error decorrelates within the run: the fraction is then an average over many
+/// independent trials. A state that changes only slowly keeps one error draw per run: a random
+/// constant (zero process-noise density in the filter: with the shipped tuning Δβ and the lever
+/// arms, dbeta_rw = lever_arm_rw = 0), informed only when the rotation excites it, or a state
+/// driven by process noise whose estimation error decorrelates over hours (the drift that a
+/// scheme observes weakly, the unobservable position). Its ANEES moves in steps or slowly, and
 /// the fraction of epochs inside is a handful of correlated trials whatever the number of runs.
-///  - PerEpoch (every state of the check driven by process noise): the fraction of the epochs
-///    t ≥ skip_s whose ANEES is inside the per-epoch bounds must be ≥ the caller's min fraction.
+/// Which checks are slow is measured from the runs: K_eff, the effective number of independent
+/// epochs per run (NeesSeries::keff), against K_min = 9 p(1 − p)/(p − f)² for per-epoch
+/// confidence p and required fraction f (the K at which f lies 3 binomial σ below p; 171 for
+/// p = 0.95, f = 0.9).
+///  - PerEpoch (a fast check: every state driven by process noise and K_eff ≥ K_min): the
+///    fraction of the epochs t ≥ skip_s whose ANEES is inside the per-epoch bounds must be ≥ f.
 ///  - RandomConstant (some state of the check has zero process noise; also the whole state, which
-///    contains them): (1) the ANEES at the last epoch, an average of `runs` independent χ²(dof)
-///    variables, inside its two-sided `final_confidence` bounds (an exact test, one trial), and
-///    (2) the time-mean of the ANEES over t ≥ skip_s inside the per-epoch bounds (a band: the mean
-///    of correlated averages varies less than one of them; catches an excursion during the run).
-enum class NeesTest { PerEpoch = 0, RandomConstant = 1 };
+///    contains them) and Slow (process noise in every state, but K_eff < K_min): (1) the ANEES at
+///    the last epoch, an average of `runs` independent χ²(dof) variables, inside its two-sided
+///    `final_confidence` bounds (an exact test, one trial), and (2) the time-mean ANEES over
+///    t ≥ skip_s inside NeesSeries::mean_band, dof ± t_{N−1}·(standard error of the mean of the
+///    runs' own time-means): the time correlation within a run is in that spread, whatever it is.
+enum class NeesTest { PerEpoch = 0, RandomConstant = 1, Slow = 2 };
 
-/// The test of `check` under filter `cfg` (the rule above, from the filter's continuous_noise).
+/// The model part of the rule: RandomConstant if a state of `check` has zero process noise under
+/// filter `cfg` (from the filter's continuous_noise), else PerEpoch.
 NeesTest nees_check_test(int check, const FilterConfig& cfg);
-std::string_view nees_test_name(NeesTest t);  ///< "epochs", "constant"
+std::string_view nees_test_name(NeesTest t);  ///< "epochs", "constant", "slow"
+
+/// K_min above for per-epoch confidence p and required fraction f; +∞ if f ≥ p (no check can
+/// then be judged on its fraction).
+double min_effective_epochs(double confidence, double min_fraction);
 
 struct ConsistencyOptions {
   int runs = 50;
@@ -121,6 +142,13 @@ struct NeesSeries {
   /// Over the epochs t ≥ skip_s: fraction inside the bounds, below, above; time-mean of the ANEES.
   std::array<double, kNeesChecks> inside{}, below{}, above{}, mean{};
   std::array<double, kNeesChecks> last{};  ///< the ANEES at the last epoch
+  /// From the runs' own time-means m_j of the NEES over t ≥ skip_s (independent across runs, so
+  /// their spread holds every time correlation within a run): standard error sd_j(m_j)/√N of
+  /// `mean`; the band dof ± t_{N−1}((1 + final_confidence)/2)·mean_se; and K_eff = the pooled
+  /// per-epoch variance of the NEES across the runs / var_j(m_j), the effective number of
+  /// independent epochs per run (1 for a frozen error, the number of epochs for a white one).
+  std::array<double, kNeesChecks> mean_se{}, keff{};
+  std::array<Interval, kNeesChecks> mean_band{};
 };
 
 struct ConsistencyResult {
@@ -152,11 +180,47 @@ struct ConsistencyResult {
   double wall_s = 0.0;
 };
 
-/// Whether NEES check `check` at `at` passes its test (NeesTest; `min_fraction` for PerEpoch).
+/// The test that judges check `check` at `at` (NeesTest): r.test, a PerEpoch check turned Slow
+/// when its K_eff < min_effective_epochs(r.confidence, min_fraction).
+NeesTest nees_test_applied(const ConsistencyResult& r, NeesAt at, int check, double min_fraction);
+
+/// Whether NEES check `check` at `at` passes its test (nees_test_applied; `min_fraction` for PerEpoch).
 bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double min_fraction);
 
-/// Runs the experiment. `progress` (may be empty) gets the fraction of runs done, from the
-/// worker threads one at a time. Throws what a run throws.
+/// What one run leaves for the reduction: per grid epoch the NEES of every check (before and
+/// after the ZUPT), the last ZUPT's time, NIS and acceptance; the whiteness autocorrelations.
+struct RunTrace {
+  std::array<std::vector<std::array<double, kNeesChecks>>, 2> nees;  ///< [NeesAt], per epoch
+  std::vector<double> t, nis_t, nis;                                 ///< s, s, 1
+  std::vector<char> nis_accepted;
+  std::vector<Eigen::Vector3d> rho;  ///< lags 1..L, per ZUPT axis
+  std::size_t K = 0;                 ///< number of normalized innovations behind rho
+  double max_nis_mismatch = 0.0;
+  std::uint64_t health_failures = 0;
+};
+
+/// A trace as bytes and back (for moving traces between processes, e.g. MPI ranks): every number
+/// is copied exactly, so unpack_trace(pack_trace(t)) equals t bit for bit. unpack_trace throws
+/// std::invalid_argument on a buffer that pack_trace did not make.
+std::vector<char> pack_trace(const RunTrace& trace);
+RunTrace unpack_trace(const char* data, std::size_t size);
+
+/// Throws std::invalid_argument on options or a filter configuration the check cannot take.
+void check_consistency_options(const SimulationSetup& setup, const ConsistencyOptions& options);
+
+/// Traces the runs j in `runs` (0-based; seed first_seed + j) on options.threads threads, in the
+/// order given; `progress` as below. Throws the first failure of a run.
+std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const ConsistencyOptions& options,
+                                 const std::vector<int>& runs, const std::function<void(double)>& progress = {});
+
+/// The result from the traces of all runs, run j at traces[j] (reduced in run order, so it does not
+/// depend on where or in which order the runs were traced). wall_s is left 0.
+ConsistencyResult reduce_consistency(const SimulationSetup& setup, const ConsistencyOptions& options,
+                                     const std::vector<RunTrace>& traces);
+
+/// Runs the experiment in this process: check_consistency_options, trace_runs over every run,
+/// reduce_consistency. `progress` (may be empty) gets the fraction of runs done, from the worker
+/// threads one at a time. Throws what a run throws.
 ConsistencyResult run_consistency(const SimulationSetup& setup, const ConsistencyOptions& options,
                                   const std::function<void(double)>& progress = {});
 

@@ -35,13 +35,26 @@ rins_consistency_cli(cli_observability_one 0 "zhang2015-x-locked"
 rins_consistency_cli(cli_observability_missing 2 "rins: error: no_such.yaml: configuration file not found"
   observability --config no_such.yaml --out ${RINS_CONS_OUT}/observability_missing)
 
-# `rins consistency` with its defaults (50 runs of 1 h, every check gated; ~45 s on one core) on
-# the paper's scenario. Not on zhang2015-x-locked and sixteen-position: with the defaults their
-# gyro_bias per-epoch fraction is 0.885 and 0.895 (a drift component that the scheme observes
-# weakly keeps its draw for the whole run), and not on zhang2015-full-size-effect, whose truth the
-# 21-state layout does not fit (all three measured in docs/VALIDATION.md).
-rins_consistency_cli(cli_consistency_shipped_zhang2015 0 "consistent: every gated check passes"
-  consistency --config config/zhang2015.yaml --out ${RINS_CONS_OUT}/shipped_zhang2015)
-set_tests_properties(cli_consistency_shipped_zhang2015 PROPERTIES LABELS long)
+# `rins consistency` with its defaults (50 runs of 1 h, every check gated; ~50 s each on this
+# machine) on every shipped scenario of the 21-state layout (issue 9, test 7). Not on
+# zhang2015-full-size-effect, whose truth the paper layout does not fit (it needs `layout: full`).
+foreach(scenario zhang2015 zhang2015-x-locked sixteen-position)
+  rins_consistency_cli(cli_consistency_shipped_${scenario} 0 "consistent: every gated check passes"
+    consistency --config config/${scenario}.yaml --out ${RINS_CONS_OUT}/shipped_${scenario})
+  set_tests_properties(cli_consistency_shipped_${scenario} PROPERTIES LABELS long)
+endforeach()
+
+# Monte Carlo over MPI ranks (issue 12): the same summary and files as the threaded run, bit for
+# bit; skipped (77) without MPI or mpirun.
+if(MPI_CXX_FOUND)
+  set(RINS_MPI_BUILT 1)
+else()
+  set(RINS_MPI_BUILT 0)
+endif()
+add_test(NAME cli_consistency_mpi
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:rins> ${RINS_MPI_BUILT} ${RINS_CONS_OUT}/mpi 2
+    consistency --runs 8 --duration-s 600
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_consistency_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

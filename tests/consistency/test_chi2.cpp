@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "filter/analysis/consistency.hpp"
@@ -33,6 +34,32 @@ TEST(Chi2, QuantileMatchesTables) {
       EXPECT_NEAR(regularized_gamma_p(0.5 * dof, 0.5 * chi2_quantile(p, dof)), p, 1e-11) << dof << " " << p;
   EXPECT_THROW(chi2_quantile(0.0, 3), std::invalid_argument);
   EXPECT_THROW(chi2_quantile(0.5, -1), std::invalid_argument);
+}
+
+TEST(StudentT, IncompleteBetaMatchesClosedForms) {
+  for (double x : {0.0, 0.01, 0.3, 0.5, 0.9, 1.0}) {
+    EXPECT_NEAR(regularized_beta(1.0, 1.0, x), x, 1e-14) << x;             // uniform
+    EXPECT_NEAR(regularized_beta(3.0, 1.0, x), std::pow(x, 3), 1e-14) << x;  // I_x(a, 1) = x^a
+    EXPECT_NEAR(regularized_beta(1.0, 2.5, x), 1.0 - std::pow(1.0 - x, 2.5), 1e-14) << x;
+  }
+  for (double a : {0.5, 2.0, 24.5}) EXPECT_NEAR(regularized_beta(a, a, 0.5), 0.5, 1e-13) << a;  // symmetry
+  EXPECT_THROW(regularized_beta(0.0, 1.0, 0.5), std::invalid_argument);
+}
+
+TEST(StudentT, QuantileMatchesTables) {
+  struct Row {
+    double p, nu, t;
+  };
+  // NIST e-Handbook 1.3.6.7.2 (upper critical values of Student's t), to the digits tabulated
+  const Row rows[] = {{0.975, 1, 12.706}, {0.995, 1, 63.657}, {0.975, 2, 4.303},  {0.95, 5, 2.015},
+                      {0.975, 10, 2.228}, {0.995, 10, 3.169}, {0.975, 30, 2.042}, {0.995, 50, 2.678},
+                      {0.975, 100, 1.984}, {0.9, 7, 1.415}};
+  for (const Row& r : rows) EXPECT_NEAR(student_t_quantile(r.p, r.nu), r.t, 6e-4) << r.p << " " << r.nu;
+  // ν = 1 is the Cauchy distribution: t = tan(π (p − 1/2)); large ν tends to the normal quantile
+  for (double p : {0.6, 0.9, 0.99}) EXPECT_NEAR(student_t_quantile(p, 1.0), std::tan(std::numbers::pi * (p - 0.5)), 1e-9) << p;
+  EXPECT_NEAR(student_t_quantile(0.975, 1e7), 1.959964, 1e-5);
+  EXPECT_NEAR(student_t_quantile(0.025, 10), -student_t_quantile(0.975, 10), 1e-12);
+  EXPECT_THROW(student_t_quantile(1.0, 3), std::invalid_argument);
 }
 
 TEST(Chi2, AverageBoundsAreQuantilesOfTheSumOverRuns) {

@@ -78,20 +78,40 @@ TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
     r.nees_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.95);
     r.last_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.99);
   }
+  r.confidence = 0.95;
   filter::NeesSeries& ns = r.nees[0];
   ns.inside[1] = 0.91;
-  ns.mean[1] = 100.0;  // not looked at for PerEpoch
-  ns.inside[6] = 0.0;  // not looked at for RandomConstant
+  ns.keff[1] = 1000.0;  // decorrelates within the run
+  ns.mean[1] = 100.0;   // not looked at for PerEpoch
+  ns.inside[6] = 0.0;   // not looked at for RandomConstant
   ns.mean[6] = 2.0;
+  ns.mean_band[6] = {1.6, 2.4};
   ns.last[6] = 2.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::PerEpoch);
   EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.95));
   EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
   ns.last[6] = r.last_bounds[6].upper * 1.01;
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
   ns.last[6] = 2.0;
-  ns.mean[6] = r.nees_bounds[6].lower * 0.99;
+  ns.mean[6] = 1.59;  // outside the band from the runs' spread
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
+
+  // a process-noise check with few independent epochs per run is judged as slow: K_min = 9 p(1 − p)/(p − f)²
+  EXPECT_NEAR(filter::min_effective_epochs(0.95, 0.9), 9 * 0.95 * 0.05 / (0.05 * 0.05), 1e-9);
+  EXPECT_TRUE(std::isinf(filter::min_effective_epochs(0.95, 0.95)));
+  ns.keff[1] = 170.0;
+  ns.inside[1] = 0.5;  // not looked at for Slow
+  ns.mean[1] = 3.2;
+  ns.mean_band[1] = {2.6, 3.4};
+  r.last_bounds[1] = filter::average_chi2_bounds(50, 3, 0.99);
+  ns.last[1] = 3.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::Slow);
+  EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
+  ns.mean[1] = 3.5;
+  EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
+  ns.keff[1] = 172.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::PerEpoch);
 }
 
 TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
@@ -107,6 +127,42 @@ TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   for (std::size_t a = 0; a < 2; ++a) EXPECT_EQ(one.nees[a].anees, three.nees[a].anees);
   EXPECT_EQ(one.anis, three.anis);
   EXPECT_EQ(one.whiteness_inside, three.whiteness_inside);
+}
+
+// What `mpirun rins consistency` does, without MPI: the runs split over "ranks" (j mod 3), each
+// rank's traces packed to bytes and unpacked, reduced in run order: the same result, bit for bit.
+TEST(Consistency, RunsSplitOverProcessesReduceToTheSameResult) {
+  const filter::SimulationSetup setup = tuned(120.0);
+  filter::ConsistencyOptions o;
+  o.runs = 5;
+  o.skip_s = 10.0;
+  o.threads = 2;
+  const filter::ConsistencyResult whole = filter::run_consistency(setup, o);
+  std::vector<filter::RunTrace> traces(5);
+  for (int rank = 2; rank >= 0; --rank) {  // any order of arrival
+    std::vector<int> mine;
+    for (int j = rank; j < o.runs; j += 3) mine.push_back(j);
+    const std::vector<filter::RunTrace> part = filter::trace_runs(setup, o, mine);
+    ASSERT_EQ(part.size(), mine.size());
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      const std::vector<char> bytes = filter::pack_trace(part[i]);
+      traces[static_cast<std::size_t>(mine[i])] = filter::unpack_trace(bytes.data(), bytes.size());
+      EXPECT_THROW(filter::unpack_trace(bytes.data(), bytes.size() - 1), std::invalid_argument);
+    }
+  }
+  const filter::ConsistencyResult split = filter::reduce_consistency(setup, o, traces);
+  ASSERT_EQ(split.t, whole.t);
+  for (std::size_t a = 0; a < 2; ++a) {
+    EXPECT_EQ(split.nees[a].anees, whole.nees[a].anees);
+    EXPECT_EQ(split.nees[a].mean, whole.nees[a].mean);
+    EXPECT_EQ(split.nees[a].inside, whole.nees[a].inside);
+  }
+  EXPECT_EQ(split.anis, whole.anis);
+  EXPECT_EQ(split.whiteness_inside, whole.whiteness_inside);
+  EXPECT_EQ(split.mean_rho1, whole.mean_rho1);
+  EXPECT_EQ(split.max_nis_mismatch, whole.max_nis_mismatch);
+  traces.pop_back();
+  EXPECT_THROW(filter::reduce_consistency(setup, o, traces), std::invalid_argument);
 }
 
 // The test 1: 50 runs of 1 h, the filter tuned to the simulator's noise.
