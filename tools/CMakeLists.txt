@@ -1,7 +1,7 @@
 # tools/: log readers and writers, the work behind the commands (rins_tools_lib), the `rins` binary.
 rins_add_library(tools_lib NOINSTALL
   SOURCES csv.cpp finite.cpp log_io.cpp output_folder.cpp pipeline.cpp calibrate.cpp offline.cpp
-  HEADERS csv.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp
+  HEADERS csv.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp monte_carlo.hpp
   PUBLIC rins_config rins_offline rins_analysis rins_filter rins_simulator rins_nav rins_models rins_rotation)
 
 add_executable(rins
@@ -17,11 +17,14 @@ add_executable(rins
   cmd_consistency.cpp
   cmd_observability.cpp
   cmd_tune.cpp
+  cmd_study.cpp
+  monte_carlo.cpp
   processes.cpp)
 target_link_libraries(rins PRIVATE rins_tools_lib CLI11::CLI11)
 if(MPI_CXX_FOUND)
   target_link_libraries(rins PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(rins PRIVATE RINS_HAVE_MPI=1)
+  # the C API only: no deprecated C++ bindings
+  target_compile_definitions(rins PRIVATE RINS_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 endif()
 target_compile_options(rins PRIVATE ${RINS_WARNINGS})
 target_compile_definitions(rins PRIVATE RINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RINS_VERSION="${PROJECT_VERSION}")

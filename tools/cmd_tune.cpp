@@ -12,6 +12,7 @@
 #include "filter/analysis/tuning.hpp"
 #include "models/earth.hpp"
 #include "tools/commands.hpp"
+#include "tools/processes.hpp"
 #include "tools/finite.hpp"
 #include "models/units.hpp"
 
@@ -271,9 +272,20 @@ void print(std::ostream& os, const Options& opt, const Problem& pb, const filter
      << "  trace           " << (out / "tune_trace.csv").string() << '\n';
 }
 
-void run(const Options& opt) {
-  const filter::TuneOptions o = tune_options(opt);
+void run_here(const Options& opt) {
+  filter::TuneOptions o = tune_options(opt);
+  const Processes& procs = processes();
+  if (procs.distributed()) {  // under mpirun: the points of each batch spread over the ranks
+    o.process = procs.rank();
+    o.processes = procs.size();
+    o.share = [&procs](const std::vector<double>& mine) { return procs.all_gather(mine); };
+  }
   Problem pb = load_problem(opt, o);
+  if (!procs.root()) {  // a helper rank: the same search, its share of the evaluations, no output
+    read_run(pb);
+    filter::tune(pb.run, pb.start, o);
+    return;
+  }
   OutputFolder folder(opt.out, "tune");
   const std::filesystem::path& out = folder.dir();
   const WallClock clock;
@@ -293,6 +305,18 @@ void run(const Options& opt) {
   std::ostringstream text;
   print(text, opt, pb, o, r, wall, out, tuned_path);
   commit_and_print(folder, text.str(), {pb.source.log_path});
+}
+
+/// run_here; under mpirun a failure on one rank ends every rank (the others would wait for it).
+void run(const Options& opt) {
+  const Processes& procs = processes();
+  if (!procs.distributed()) return run_here(opt);
+  try {
+    run_here(opt);
+  } catch (const std::exception& e) {
+    std::cerr << "rins: error: " << e.what() << " (rank " << procs.rank() << ")\n" << std::flush;
+    procs.abort(exit_code_of(std::current_exception()));
+  }
 }
 
 }  // namespace

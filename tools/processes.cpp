@@ -104,6 +104,13 @@ std::vector<std::vector<double>> Processes::all_gather(const std::vector<double>
 #endif
 }
 
+void Processes::abort(int code) const {
+#ifdef RINS_HAVE_MPI
+  if (mpi_) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
 std::vector<int> runs_of_rank(int n, int rank, int size) {
   std::vector<int> v;
   for (int j = rank; j < n; j += size) v.push_back(j);

@@ -24,6 +24,9 @@ class Processes {
   /// Every process passes its doubles; every process gets them all, in rank order.
   std::vector<std::vector<double>> all_gather(const std::vector<double>& mine) const;
 
+  /// Ends every process of the run with exit status `code` (MPI_Abort; std::exit in one process).
+  [[noreturn]] void abort(int code) const;
+
   Processes(const Processes&) = delete;
   Processes& operator=(const Processes&) = delete;
 

@@ -321,6 +321,9 @@ RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, st
       Vector e = error_state(f, truth, d.sim.truth);
       Matrix P = f.covariance();
       tr.nees[1].push_back(all_nees(e, P));
+      tr.final_error.assign(e.data(), e.data() + e.size());
+      const Vector sd = P.diagonal().cwiseSqrt();
+      tr.final_sigma.assign(sd.data(), sd.data() + sd.size());
       if (zupt_now && st.last_zupt_accepted && !setup.filter.known_position)
         before_zupt(e, P, st.last_zupt_innovation, r2);
       tr.nees[0].push_back(all_nees(e, P));
@@ -561,6 +564,15 @@ ConsistencyResult reduce_consistency(const SimulationSetup& setup, const Consist
   }
   reduce_nis(traces, o, r);
   reduce_whiteness(traces, o, r);
+  r.final_rms_error.assign(static_cast<std::size_t>(L::kSize), 0.0);
+  r.final_rms_sigma.assign(static_cast<std::size_t>(L::kSize), 0.0);
+  for (const RunTrace& tr : traces)
+    for (std::size_t i = 0; i < r.final_rms_error.size() && i < tr.final_error.size(); ++i) {
+      r.final_rms_error[i] += tr.final_error[i] * tr.final_error[i] / o.runs;
+      r.final_rms_sigma[i] += tr.final_sigma[i] * tr.final_sigma[i] / o.runs;
+    }
+  for (double& v : r.final_rms_error) v = std::sqrt(v);
+  for (double& v : r.final_rms_sigma) v = std::sqrt(v);
   return r;
 }
 
@@ -644,6 +656,8 @@ std::vector<char> pack_trace(const RunTrace& tr) {
   w.put(static_cast<std::uint64_t>(tr.K));
   w.put(tr.max_nis_mismatch);
   w.put(tr.health_failures);
+  w.put_vector(tr.final_error);
+  w.put_vector(tr.final_sigma);
   return std::move(w.out);
 }
 
@@ -663,6 +677,8 @@ RunTrace unpack_trace(const char* data, std::size_t size) {
   tr.K = static_cast<std::size_t>(r.get<std::uint64_t>());
   tr.max_nis_mismatch = r.get<double>();
   tr.health_failures = r.get<std::uint64_t>();
+  tr.final_error = r.get_vector<double>();
+  tr.final_sigma = r.get_vector<double>();
   if (!r.done()) ByteReader::fail();
   return tr;
 }

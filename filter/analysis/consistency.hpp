@@ -177,6 +177,9 @@ struct ConsistencyResult {
   double max_nis_mismatch = 0.0;  ///< max |rᵀS⁻¹r − stats.last_zupt_nis| / NIS: checks S
 
   std::uint64_t health_failures = 0;  ///< summed over the runs
+  /// Per state, at the last epoch after its ZUPT: the RMS over the runs of the error (what the
+  /// calibration leaves) and the RMS of the filter's σ (what it says it leaves); SI.
+  std::vector<double> final_rms_error, final_rms_sigma;
   double wall_s = 0.0;
 };
 
@@ -197,6 +200,9 @@ struct RunTrace {
   std::size_t K = 0;                 ///< number of normalized innovations behind rho
   double max_nis_mismatch = 0.0;
   std::uint64_t health_failures = 0;
+  /// At the last grid epoch, after its ZUPT: the error state (the convention above; SI) and the
+  /// filter's σ, Layout::kSize each.
+  std::vector<double> final_error, final_sigma;
 };
 
 /// A trace as bytes and back (for moving traces between processes, e.g. MPI ranks): every number

@@ -135,16 +135,20 @@ class Objective {
   /// Evaluates the points (o.threads at a time), reports them in order; returns the objectives.
   std::vector<double> evaluate(const std::vector<std::vector<double>>& xs, const char* stage) {
     std::vector<double> ll(xs.size());
-    const std::size_t workers = std::min<std::size_t>(std::max(1, o_.threads), xs.size());
+    const std::size_t procs = o_.share ? static_cast<std::size_t>(std::max(1, o_.processes)) : 1;
+    const std::size_t me = procs > 1 ? static_cast<std::size_t>(o_.process) : 0;
+    std::vector<std::size_t> mine;  // this process's points
+    for (std::size_t k = me; k < xs.size(); k += procs) mine.push_back(k);
+    const std::size_t workers = std::min<std::size_t>(std::max(1, o_.threads), std::max<std::size_t>(1, mine.size()));
     std::vector<std::exception_ptr> errors(workers);
     auto work = [&](std::size_t w) {
-      std::size_t k = w;
+      std::size_t i = w;
       try {
-        for (; k < xs.size(); k += workers) ll[k] = log_likelihood(run_, config(xs[k]));
+        for (; i < mine.size(); i += workers) ll[mine[i]] = log_likelihood(run_, config(xs[mine[i]]));
       } catch (const std::exception& e) {  // a failure of the tuning, not of its input
         errors[w] = std::make_exception_ptr(
-            std::runtime_error(std::string("tune: a filter run failed in the ") + stage + " stage at " + point(xs[k]) +
-                               ": " + e.what()));
+            std::runtime_error(std::string("tune: a filter run failed in the ") + stage + " stage at " +
+                               point(xs[mine[i]]) + ": " + e.what()));
       } catch (...) {
         errors[w] = std::current_exception();
       }
@@ -153,8 +157,27 @@ class Objective {
     for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
     work(0);
     for (std::thread& t : pool) t.join();
+    std::exception_ptr error;
     for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
+      if (e && !error) error = e;
+    if (procs > 1) {  // every process's values, so that all take the same path
+      std::vector<double> out;
+      for (const std::size_t k : mine) out.push_back(ll[k]);
+      out.push_back(error ? 1.0 : 0.0);
+      const std::vector<std::vector<double>> all = o_.share(out);
+      if (error) std::rethrow_exception(error);
+      if (all.size() != procs) throw std::logic_error("tune: share returned the values of another number of processes");
+      for (std::size_t p = 0; p < procs; ++p) {
+        const std::vector<double>& v = all[p];
+        const std::size_t n = xs.size() > p ? (xs.size() - p + procs - 1) / procs : 0;
+        if (v.size() != n + 1) throw std::logic_error("tune: a process shared a batch of another size");
+        if (v.back() != 0.0)
+          throw std::runtime_error(std::string("tune: a filter run failed in the ") + stage + " stage on process " +
+                                   std::to_string(p));
+        for (std::size_t i = 0; i < n; ++i) ll[p + i * procs] = v[i];
+      }
+    }
+    if (error) std::rethrow_exception(error);
     std::vector<double> f(xs.size());
     for (std::size_t k = 0; k < xs.size(); ++k) {
       f[k] = ll[k] + log_prior(xs[k]);

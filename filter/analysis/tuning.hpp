@@ -97,6 +97,14 @@ struct TuneOptions {
   std::vector<LogPrior> priors;
   bool hessian = true;         ///< finite-difference Hessian at the optimum for σ(ln p)
   int threads = 1;             ///< parallel evaluations of the probe and the Hessian stencil
+  /// Evaluations spread over processes (e.g. MPI ranks), each running tune() on the same input:
+  /// process `process` of `processes` evaluates the points k ≡ process (mod processes) of every
+  /// batch, on its threads, and `share` (called by every process, batch after batch) returns the
+  /// vectors that every process passed it, in process order. Each passes its points' values in
+  /// ascending k and then 1 if one of them failed, else 0. Every process then holds the same
+  /// numbers and the search takes the same path. Empty: one process.
+  int process = 0, processes = 1;
+  std::function<std::vector<std::vector<double>>(const std::vector<double>&)> share;
 };
 
 struct TuneEvaluation {

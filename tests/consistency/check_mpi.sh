@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `rins consistency` (or another command given) under mpirun against the threaded run in one
 # process: the printed summary and every output file must be identical, bit for bit, except the
-# wall-time line, which is a measurement. Skips (exit 77) where mpirun is not installed or rins
+# wall time printed, a measurement. Skips (exit 77) where mpirun is not installed or rins
 # was built without MPI.
 #   check_mpi.sh <rins> <built with MPI: 1|0> <out dir> <ranks> <command> [args...]
 set -euo pipefail
@@ -22,7 +22,7 @@ if [[ $rc_threads -ne $rc_mpi ]]; then
   cat "$out/mpi.err" >&2
   exit 1
 fi
-strip() { grep -v '^wall time ' "$1" | sed "s#$out/\(threads\|mpi\)/#OUT/#g"; }
+strip() { sed -e "s#$out/\(threads\|mpi\)/#OUT/#g" -e 's/wall time [0-9.]* s/wall time X s/' -e 's/[0-9.]* s wall time/X s wall time/' "$1"; }
 if ! diff <(strip "$out/threads.txt") <(strip "$out/mpi.txt"); then
   echo "FAIL: the printed summaries differ" >&2
   exit 1
@@ -37,6 +37,6 @@ for f in "$out/threads"/*; do
   n=$((n + 1))
 done
 [[ $(ls "$out/mpi" | wc -l) -eq $n ]] || { echo "FAIL: not the same files" >&2; exit 1; }
-[[ $(grep -c . "$out/threads.txt") -gt 10 ]] || { echo "FAIL: no summary" >&2; exit 1; }
-echo "identical: summary ($(grep -vc '^wall time ' "$out/threads.txt") lines) and $n files"
+[[ $(grep -c . "$out/threads.txt") -gt 3 ]] || { echo "FAIL: no summary" >&2; exit 1; }
+echo "identical: summary ($(grep -c . "$out/threads.txt") lines, the wall time apart) and $n files"
 sed -n '1p;$p' "$out/mpi.txt"
