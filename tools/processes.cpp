@@ -27,6 +27,25 @@ int count_of(std::size_t n) {
     throw std::runtime_error("MPI: a message of more than 2 GiB");
   return static_cast<int>(n);
 }
+
+/// The offsets of pieces of `counts` elements laid end to end, and their total.
+std::vector<int> displacements(const std::vector<int>& counts, std::size_t& total) {
+  std::vector<int> displs;
+  total = 0;
+  for (int c : counts) displs.push_back(count_of(total)), total += static_cast<std::size_t>(c);
+  count_of(total);
+  return displs;
+}
+
+/// `all` cut back into the pieces of the ranks.
+template <typename T>
+std::vector<std::vector<T>> pieces(const std::vector<T>& all, const std::vector<int>& counts,
+                                   const std::vector<int>& displs) {
+  std::vector<std::vector<T>> out;
+  for (std::size_t r = 0; r < counts.size(); ++r)
+    out.emplace_back(all.begin() + displs[r], all.begin() + displs[r] + counts[r]);
+  return out;
+}
 #endif
 
 }  // namespace
@@ -63,21 +82,14 @@ std::vector<std::vector<char>> Processes::gather(const std::vector<char>& mine) 
   if (!distributed()) return {mine};
 #ifdef RINS_HAVE_MPI
   int n = count_of(mine.size());
-  std::vector<int> counts(root() ? static_cast<std::size_t>(size_) : 0), displs;
+  std::vector<int> counts(root() ? static_cast<std::size_t>(size_) : 0);
   check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Gather");
-  std::vector<char> all;
-  if (root()) {
-    std::size_t total = 0;
-    for (int c : counts) displs.push_back(count_of(total)), total += static_cast<std::size_t>(c);
-    all.resize(total);
-    count_of(total);
-  }
+  std::size_t total = 0;
+  const std::vector<int> displs = displacements(counts, total);
+  std::vector<char> all(total);
   check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0, MPI_COMM_WORLD),
         "MPI_Gatherv");
-  std::vector<std::vector<char>> out;
-  for (std::size_t r = 0; r < counts.size(); ++r)
-    out.emplace_back(all.begin() + displs[r], all.begin() + displs[r] + counts[r]);
-  return out;
+  return pieces(all, counts, displs);
 #else
   return {mine};
 #endif
@@ -87,18 +99,15 @@ std::vector<std::vector<double>> Processes::all_gather(const std::vector<double>
   if (!distributed()) return {mine};
 #ifdef RINS_HAVE_MPI
   int n = count_of(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(size_)), displs;
+  std::vector<int> counts(static_cast<std::size_t>(size_));
   check(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Allgather");
   std::size_t total = 0;
-  for (int c : counts) displs.push_back(count_of(total)), total += static_cast<std::size_t>(c);
+  const std::vector<int> displs = displacements(counts, total);
   std::vector<double> all(total);
   check(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE,
                        MPI_COMM_WORLD),
         "MPI_Allgatherv");
-  std::vector<std::vector<double>> out;
-  for (std::size_t r = 0; r < counts.size(); ++r)
-    out.emplace_back(all.begin() + displs[r], all.begin() + displs[r] + counts[r]);
-  return out;
+  return pieces(all, counts, displs);
 #else
   return {mine};
 #endif

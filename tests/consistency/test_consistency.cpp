@@ -114,6 +114,23 @@ TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
   EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::PerEpoch);
 }
 
+/// Two results of the same runs are the same, bit for bit.
+void expect_same(const filter::ConsistencyResult& a, const filter::ConsistencyResult& b) {
+  ASSERT_EQ(a.t, b.t);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.nees[k].anees, b.nees[k].anees);
+    EXPECT_EQ(a.nees[k].mean, b.nees[k].mean);
+    EXPECT_EQ(a.nees[k].inside, b.nees[k].inside);
+    EXPECT_EQ(a.nees[k].keff, b.nees[k].keff);
+  }
+  EXPECT_EQ(a.anis, b.anis);
+  EXPECT_EQ(a.whiteness_inside, b.whiteness_inside);
+  EXPECT_EQ(a.mean_rho1, b.mean_rho1);
+  EXPECT_EQ(a.max_nis_mismatch, b.max_nis_mismatch);
+  EXPECT_EQ(a.final_rms_error, b.final_rms_error);
+  EXPECT_EQ(a.final_rms_sigma, b.final_rms_sigma);
+}
+
 TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   const filter::SimulationSetup setup = tuned(120.0);
   filter::ConsistencyOptions o;
@@ -124,9 +141,7 @@ TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   o.threads = 3;
   const filter::ConsistencyResult three = filter::run_consistency(setup, o);
   ASSERT_EQ(one.t.size(), 120u);
-  for (std::size_t a = 0; a < 2; ++a) EXPECT_EQ(one.nees[a].anees, three.nees[a].anees);
-  EXPECT_EQ(one.anis, three.anis);
-  EXPECT_EQ(one.whiteness_inside, three.whiteness_inside);
+  expect_same(one, three);
 }
 
 // What `mpirun rins consistency` does, without MPI: the runs split over "ranks" (j mod 3), each
@@ -151,16 +166,8 @@ TEST(Consistency, RunsSplitOverProcessesReduceToTheSameResult) {
     }
   }
   const filter::ConsistencyResult split = filter::reduce_consistency(setup, o, traces);
-  ASSERT_EQ(split.t, whole.t);
-  for (std::size_t a = 0; a < 2; ++a) {
-    EXPECT_EQ(split.nees[a].anees, whole.nees[a].anees);
-    EXPECT_EQ(split.nees[a].mean, whole.nees[a].mean);
-    EXPECT_EQ(split.nees[a].inside, whole.nees[a].inside);
-  }
-  EXPECT_EQ(split.anis, whole.anis);
-  EXPECT_EQ(split.whiteness_inside, whole.whiteness_inside);
-  EXPECT_EQ(split.mean_rho1, whole.mean_rho1);
-  EXPECT_EQ(split.max_nis_mismatch, whole.max_nis_mismatch);
+  ASSERT_EQ(split.final_rms_error.size(), static_cast<std::size_t>(L::kSize));
+  expect_same(split, whole);
   traces.pop_back();
   EXPECT_THROW(filter::reduce_consistency(setup, o, traces), std::invalid_argument);
 }
