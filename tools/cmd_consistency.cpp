@@ -2,16 +2,12 @@
 // (docs/DESIGN.md §3.4).
 
 #include <algorithm>
-#include <chrono>
-#include <cstring>
-#include <functional>
-#include <stdexcept>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>

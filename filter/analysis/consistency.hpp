@@ -4,7 +4,8 @@
 // errors drawn from the filter's own initial covariance and with fresh sensor noise; per epoch
 // the average NEES of the whole state and of every block of the layout against two-sided
 // chi-square bounds, the average NIS of the ZUPTs, and the whiteness of the normalized ZUPT
-// innovations. Runs are spread over threads; the result does not depend on their number.
+// innovations. Runs are spread over threads (and, by the tools, over MPI ranks: trace_runs,
+// pack_trace, reduce_consistency); the result does not depend on their number.
 //
 // Error convention (that of the filter's error state, so that the cross-covariances of P keep
 // their sign): navigation errors are computed − true (φ of nav::attitude_error, v̂ − v, p̂ − p in
