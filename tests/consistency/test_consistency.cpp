@@ -131,12 +131,18 @@ void expect_same(const filter::ConsistencyResult& a, const filter::ConsistencyRe
   EXPECT_EQ(a.final_rms_sigma, b.final_rms_sigma);
 }
 
+/// Short-run options: `runs` runs on `threads` threads, counted from 10 s.
+filter::ConsistencyOptions short_runs(int runs, int threads) {
+  filter::ConsistencyOptions o;
+  o.runs = runs;
+  o.skip_s = 10.0;
+  o.threads = threads;
+  return o;
+}
+
 TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   const filter::SimulationSetup setup = tuned(120.0);
-  filter::ConsistencyOptions o;
-  o.runs = 4;
-  o.skip_s = 10.0;
-  o.threads = 1;
+  filter::ConsistencyOptions o = short_runs(4, 1);
   const filter::ConsistencyResult one = filter::run_consistency(setup, o);
   o.threads = 3;
   const filter::ConsistencyResult three = filter::run_consistency(setup, o);
@@ -148,10 +154,7 @@ TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
 // rank's traces packed to bytes and unpacked, reduced in run order: the same result, bit for bit.
 TEST(Consistency, RunsSplitOverProcessesReduceToTheSameResult) {
   const filter::SimulationSetup setup = tuned(120.0);
-  filter::ConsistencyOptions o;
-  o.runs = 5;
-  o.skip_s = 10.0;
-  o.threads = 2;
+  const filter::ConsistencyOptions o = short_runs(5, 2);
   const filter::ConsistencyResult whole = filter::run_consistency(setup, o);
   std::vector<filter::RunTrace> traces(5);
   for (int rank = 2; rank >= 0; --rank) {  // any order of arrival
