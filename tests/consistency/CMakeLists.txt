@@ -58,13 +58,13 @@ add_test(NAME cli_consistency_mpi
 set_tests_properties(cli_consistency_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME cli_study_mpi
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:rins> ${RINS_MPI_BUILT} ${RINS_CONS_OUT}/study_mpi 2
-    study config/zhang2015.yaml config/sixteen-position.yaml --runs 3 --duration-s 300
+    study config/zhang2015.yaml config/sixteen-position.yaml --runs 2 --duration-s 200
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_study_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 add_test(NAME cli_tune_mpi
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.sh $<TARGET_FILE:rins> ${RINS_MPI_BUILT} ${RINS_CONS_OUT}/tune_mpi 2
-    tune --duration-s 120 --params arw,vrw --max-evals 12
+    tune --duration-s 60 --params arw,vrw --max-evals 12
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_tune_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 

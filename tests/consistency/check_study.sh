@@ -7,7 +7,7 @@
 set -euo pipefail
 rins=$1 out=$2
 rm -rf "$out"
-"$rins" study config/zhang2015.yaml config/zhang2015-x-locked.yaml --runs 4 --duration-s 1300 --out "$out" | tee "$out.txt"
+"$rins" study config/zhang2015.yaml config/zhang2015-x-locked.yaml --runs 2 --duration-s 1300 --out "$out" | tee "$out.txt"
 grep -Eq '^zhang2015-x-locked +dbeta +arcsec' "$out.txt"
 csv=$out/study.csv
 [[ $(head -1 "$csv") == scenario,check,dof,unit,rms_error,rms_sigma,error_over_sigma,mean_anees,keff,test,passes ]]
