@@ -78,35 +78,101 @@ TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
     r.nees_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.95);
     r.last_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.99);
   }
+  r.confidence = 0.95;
   filter::NeesSeries& ns = r.nees[0];
   ns.inside[1] = 0.91;
-  ns.mean[1] = 100.0;  // not looked at for PerEpoch
-  ns.inside[6] = 0.0;  // not looked at for RandomConstant
+  ns.keff[1] = 1000.0;  // decorrelates within the run
+  ns.mean[1] = 100.0;   // not looked at for PerEpoch
+  ns.inside[6] = 0.0;   // not looked at for RandomConstant
   ns.mean[6] = 2.0;
+  ns.mean_band[6] = {1.6, 2.4};
   ns.last[6] = 2.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::PerEpoch);
   EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.95));
   EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
   ns.last[6] = r.last_bounds[6].upper * 1.01;
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
   ns.last[6] = 2.0;
-  ns.mean[6] = r.nees_bounds[6].lower * 0.99;
+  ns.mean[6] = 1.59;  // outside the band from the runs' spread
   EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 6, 0.9));
+
+  // a process-noise check with few independent epochs per run is judged as slow: K_min = 9 p(1 − p)/(p − f)²
+  EXPECT_NEAR(filter::min_effective_epochs(0.95, 0.9), 9 * 0.95 * 0.05 / (0.05 * 0.05), 1e-9);
+  EXPECT_TRUE(std::isinf(filter::min_effective_epochs(0.95, 0.95)));
+  ns.keff[1] = 170.0;
+  ns.inside[1] = 0.5;  // not looked at for Slow
+  ns.mean[1] = 3.2;
+  ns.mean_band[1] = {2.6, 3.4};
+  r.last_bounds[1] = filter::average_chi2_bounds(50, 3, 0.99);
+  ns.last[1] = 3.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::Slow);
+  EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
+  ns.mean[1] = 3.5;
+  EXPECT_FALSE(filter::nees_check_passes(r, NeesAt::Prior, 1, 0.9));
+  ns.keff[1] = 172.0;
+  EXPECT_EQ(filter::nees_test_applied(r, NeesAt::Prior, 1, 0.9), T::PerEpoch);
+}
+
+/// Two results of the same runs are the same, bit for bit.
+void expect_same(const filter::ConsistencyResult& a, const filter::ConsistencyResult& b) {
+  ASSERT_EQ(a.t, b.t);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(a.nees[k].anees, b.nees[k].anees);
+    EXPECT_EQ(a.nees[k].mean, b.nees[k].mean);
+    EXPECT_EQ(a.nees[k].inside, b.nees[k].inside);
+    EXPECT_EQ(a.nees[k].keff, b.nees[k].keff);
+  }
+  EXPECT_EQ(a.anis, b.anis);
+  EXPECT_EQ(a.whiteness_inside, b.whiteness_inside);
+  EXPECT_EQ(a.mean_rho1, b.mean_rho1);
+  EXPECT_EQ(a.max_nis_mismatch, b.max_nis_mismatch);
+  EXPECT_EQ(a.final_rms_error, b.final_rms_error);
+  EXPECT_EQ(a.final_rms_sigma, b.final_rms_sigma);
+}
+
+/// Short-run options: `runs` runs on `threads` threads, counted from 10 s.
+filter::ConsistencyOptions short_runs(int runs, int threads) {
+  filter::ConsistencyOptions o;
+  o.runs = runs;
+  o.skip_s = 10.0;
+  o.threads = threads;
+  return o;
 }
 
 TEST(Consistency, ResultDoesNotDependOnTheNumberOfThreads) {
   const filter::SimulationSetup setup = tuned(120.0);
-  filter::ConsistencyOptions o;
-  o.runs = 4;
-  o.skip_s = 10.0;
-  o.threads = 1;
+  filter::ConsistencyOptions o = short_runs(4, 1);
   const filter::ConsistencyResult one = filter::run_consistency(setup, o);
   o.threads = 3;
   const filter::ConsistencyResult three = filter::run_consistency(setup, o);
   ASSERT_EQ(one.t.size(), 120u);
-  for (std::size_t a = 0; a < 2; ++a) EXPECT_EQ(one.nees[a].anees, three.nees[a].anees);
-  EXPECT_EQ(one.anis, three.anis);
-  EXPECT_EQ(one.whiteness_inside, three.whiteness_inside);
+  expect_same(one, three);
+}
+
+// What `mpirun rins consistency` does, without MPI: the runs split over "ranks" (j mod 3), each
+// rank's traces packed to bytes and unpacked, reduced in run order: the same result, bit for bit.
+TEST(Consistency, RunsSplitOverProcessesReduceToTheSameResult) {
+  const filter::SimulationSetup setup = tuned(120.0);
+  const filter::ConsistencyOptions o = short_runs(5, 2);
+  const filter::ConsistencyResult whole = filter::run_consistency(setup, o);
+  std::vector<filter::RunTrace> traces(5);
+  for (int rank = 2; rank >= 0; --rank) {  // any order of arrival
+    std::vector<int> mine;
+    for (int j = rank; j < o.runs; j += 3) mine.push_back(j);
+    const std::vector<filter::RunTrace> part = filter::trace_runs(setup, o, mine);
+    ASSERT_EQ(part.size(), mine.size());
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      const std::vector<char> bytes = filter::pack_trace(part[i]);
+      traces[static_cast<std::size_t>(mine[i])] = filter::unpack_trace(bytes.data(), bytes.size());
+      EXPECT_THROW(filter::unpack_trace(bytes.data(), bytes.size() - 1), std::invalid_argument);
+    }
+  }
+  const filter::ConsistencyResult split = filter::reduce_consistency(setup, o, traces);
+  ASSERT_EQ(split.final_rms_error.size(), static_cast<std::size_t>(L::kSize));
+  expect_same(split, whole);
+  traces.pop_back();
+  EXPECT_THROW(filter::reduce_consistency(setup, o, traces), std::invalid_argument);
 }
 
 // The test 1: 50 runs of 1 h, the filter tuned to the simulator's noise.
