@@ -23,10 +23,12 @@ esac
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake libeigen3-dev libgeographiclib-dev libsuitesparse-dev libyaml-cpp-dev
-  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy)
-# The test suite's short fuzzing campaign (tests/fuzz, test fuzz_short) needs clang and libFuzzer.
+  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy
+  python3-matplotlib)  # matplotlib: the figures of rins plot / --plots (tools/plot/rins_plot.py)
+# The test suite's short fuzzing campaign (tests/fuzz, test fuzz_short) needs clang and libFuzzer;
+# the report test (tests/plot, plot_report_chromium) loads report.html in headless Chromium.
 if [[ $mode == test ]]; then
-  packages+=(clang libclang-rt-14-dev)
+  packages+=(clang libclang-rt-14-dev chromium)
 fi
 
 missing=()

@@ -49,6 +49,7 @@ add_subdirectory(consistency)
 add_subdirectory(tune)
 add_subdirectory(layering)
 add_subdirectory(fuzz)
+add_subdirectory(plot)
 
 # The installed package: a host program (tests/embed, its own CMake project) built against a
 # clean `cmake --install` prefix; its link line holds the real-time core only.

@@ -13,6 +13,7 @@
 
 #include "tools/csv.hpp"
 #include "tools/finite.hpp"
+#include "tools/plot.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -240,6 +241,7 @@ int run_main(CLI::App& app, const std::vector<Command>& commands, int argc, char
     for (const auto& c : commands)
       if (c.app->parsed()) {
         c.run();
+        plots_after_run(c.app);  // --plots: after every output is written; never changes the status
         return c.status ? c.status() : kOk;
       }
     std::cout << app.help();

@@ -19,6 +19,7 @@
 #include "models/units.hpp"
 #include "rotation/encoder.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -154,6 +155,27 @@ void write_csv(const std::filesystem::path& path, const std::array<filter::Allan
   csv.close();
 }
 
+/// DIR/allan_fit.csv: per sensor the IEEE 952 terms fitted to its curve (N²/τ + (2 ln2/π) B² +
+/// K²τ/3, in the curve's units: N in deg/h·√s or µg·√s, B in deg/h or µg, K in deg/h/√s or µg/√s),
+/// for the fitted lines of rins plot; the configured truth when simulated, empty from a log.
+void write_fit_csv(const std::filesystem::path& path, const std::array<filter::AllanCurve, 6>& curves,
+                   const std::optional<config::Scenario>& scenario) {
+  CsvWriter csv(path.string(), {"sensor", "unit", "white_N", "bias_instability_B", "rate_random_walk_K", "true_N",
+                                "true_K", "true_gm_sigma", "true_gm_time_s"});
+  for (int i = 0; i < 6; ++i) {
+    const filter::NoiseModel ieee = filter::fit_ieee(curves[i]);
+    std::vector<CsvCell> cells{kSensors[i], i < 3 ? "deg/h" : "ug", ieee.white, ieee.flicker, ieee.rrw};
+    if (scenario) {
+      const filter::NoiseModel truth = configured_noise(scenario->sim.noise, i);
+      cells.insert(cells.end(), {truth.white, truth.rrw, truth.gm_sigma, truth.gm_time_s});
+    } else {
+      cells.insert(cells.end(), {CsvCell(), CsvCell(), CsvCell(), CsvCell()});
+    }
+    csv.write_cells(cells);
+  }
+  csv.close();
+}
+
 }  // namespace
 
 Command add_allan(CLI::App& app) {
@@ -168,7 +190,7 @@ Command add_allan(CLI::App& app) {
       app, "allan",
       "Overlapping Allan deviation (IEEE Std 952) of static gyro and accelerometer data, from a log or from the "
       "scenario simulated without rotation: print ARW/VRW, bias instability and rate random walk per sensor; write "
-      "DIR/allan.csv (and DIR/scenario.resolved.yaml when simulated)");
+      "DIR/allan.csv, allan_fit.csv (and DIR/scenario.resolved.yaml when simulated)");
   opt->scenario.add_to(*sub, /*overrides=*/true);
   CLI::Option* log = sub->add_option("--log", opt->source.log_path,
                                      "static IMU log (CSV: t,dtheta_x,...,enc_x,enc_z); the gimbals must not move");
@@ -182,6 +204,7 @@ Command add_allan(CLI::App& app) {
   sub->add_option("--taus", opt->taus, "averaging times log-spaced this many per decade (0: octaves, m = 1, 2, 4, ...)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             SampleSource source = opt->source;
             std::optional<config::Scenario> scenario;
@@ -203,6 +226,7 @@ Command add_allan(CLI::App& app) {
                  << " s\n";
             print_tables(text, curves, scenario);
             write_csv(out.temp("allan.csv"), curves);
+            write_fit_csv(out.temp("allan_fit.csv"), curves, scenario);
             const std::filesystem::path resolved = scenario ? write_resolved_beside(*scenario, out) : "";
             text << "  curves     " << out.final_path("allan.csv").string() << '\n';
             if (scenario) text << "  scenario   " << resolved.string() << '\n';

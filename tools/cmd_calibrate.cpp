@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -9,8 +10,12 @@
 #include <string_view>
 #include <tuple>
 
+#include "models/units.hpp"
+#include "rotation/scheme.hpp"
 #include "tools/calibrate.hpp"
+#include "tools/csv.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -47,9 +52,15 @@ void print_calibration_table(std::ostream& os, const std::vector<filter::Calibra
 }
 
 namespace {
-/// Online | smoothed | paper fit, row by row of the online table (a method without the row: "-").
-void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
-  constexpr int kName = 14, kNum = 10, kSig = 9;
+/// One row of the side-by-side table: the online row and the smoothed and paper-fit rows of the same
+/// parameter (nullptr: the method has no value for it; the fit only where it determined it).
+struct SideBySideRow {
+  const filter::CalibrationRow* online;
+  const filter::CalibrationRow* smoothed;
+  const filter::CalibrationRow* fit;
+};
+
+std::vector<SideBySideRow> side_by_side_rows(const CalibrateSummary& s) {
   const auto find = [](const std::vector<filter::CalibrationRow>* t, const std::string& name) -> const filter::CalibrationRow* {
     if (t == nullptr) return nullptr;
     for (const auto& r : *t)
@@ -58,15 +69,8 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
   };
   const std::vector<filter::CalibrationRow>* smoothed = s.smooth ? &s.smooth->table : nullptr;
   const std::vector<filter::CalibrationRow>* fitted = s.fit ? &s.fit->table : nullptr;
-  os << std::string("parameter") + std::string(kName - 9, ' ') << (s.have_truth ? pad("truth", kNum) : "")
-     << pad("online", kNum) << pad("±3σ", kSig) << pad("smoothed", kNum) << pad("±3σ", kSig)
-     << pad("paper fit", kNum) << pad("±3σ", kSig) << "  unit\n";
+  std::vector<SideBySideRow> rows;
   for (const filter::CalibrationRow& r : s.table) {
-    const int d = decimals(r.unit);
-    std::string name = r.name;
-    name.resize(std::max<std::size_t>(name.size(), kName), ' ');
-    os << name;
-    if (s.have_truth) os << pad(r.truth ? fixed(*r.truth, d) : "-", kNum);
     const filter::CalibrationRow* fit_row = find(fitted, r.name);
     if (fit_row != nullptr) {  // the fit's values where it determined them
       const bool dbeta = r.name.rfind("dbeta", 0) == 0;
@@ -75,7 +79,27 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
           (bias && !(s.fit->result.sigma_bias_z > 0.0)))
         fit_row = nullptr;
     }
-    for (const filter::CalibrationRow* m : {&r, find(smoothed, r.name), fit_row}) {
+    rows.push_back({&r, find(smoothed, r.name), fit_row});
+  }
+  return rows;
+}
+
+/// Online | smoothed | paper fit, row by row of the online table (a method without the row: "-").
+void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
+  constexpr int kName = 14, kNum = 10, kSig = 9;
+  const std::vector<filter::CalibrationRow>* smoothed = s.smooth ? &s.smooth->table : nullptr;
+  const std::vector<filter::CalibrationRow>* fitted = s.fit ? &s.fit->table : nullptr;
+  os << std::string("parameter") + std::string(kName - 9, ' ') << (s.have_truth ? pad("truth", kNum) : "")
+     << pad("online", kNum) << pad("±3σ", kSig) << pad("smoothed", kNum) << pad("±3σ", kSig)
+     << pad("paper fit", kNum) << pad("±3σ", kSig) << "  unit\n";
+  for (const SideBySideRow& row : side_by_side_rows(s)) {
+    const filter::CalibrationRow& r = *row.online;
+    const int d = decimals(r.unit);
+    std::string name = r.name;
+    name.resize(std::max<std::size_t>(name.size(), kName), ' ');
+    os << name;
+    if (s.have_truth) os << pad(r.truth ? fixed(*r.truth, d) : "-", kNum);
+    for (const filter::CalibrationRow* m : {row.online, row.smoothed, row.fit}) {
       if (m == nullptr) {
         os << pad("-", kNum) << pad("", kSig);
         continue;
@@ -113,6 +137,47 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
     os << "paper fit: no " << missing << " from this run: " << up << " Z-up and " << down << " Z-down periods fitted, "
        << stages << " flip stages used (Δβ needs a Z-up and a Z-down period, the lever arms two flip stages)\n";
   }
+}
+}  // namespace
+
+namespace {
+/// DIR/table.csv: the printed calibration table as numbers, for rins plot (tools/README.md).
+void write_table_csv(const std::filesystem::path& path, const CalibrateSummary& s) {
+  CsvWriter csv(path.string(), {"parameter", "unit", "truth", "online", "online_3sigma", "smoothed", "smoothed_3sigma",
+                                "fit", "fit_3sigma"});
+  for (const SideBySideRow& row : side_by_side_rows(s)) {
+    std::vector<CsvCell> cells{row.online->name, row.online->unit,
+                               s.have_truth && row.online->truth ? CsvCell(*row.online->truth) : CsvCell()};
+    for (const filter::CalibrationRow* m : {row.online, row.smoothed, row.fit}) {
+      cells.push_back(m != nullptr ? CsvCell(m->estimate) : CsvCell());
+      cells.push_back(m != nullptr ? CsvCell(3.0 * m->sigma) : CsvCell());
+    }
+    csv.write_cells(cells);
+  }
+  csv.close();
+}
+
+/// DIR/moves.csv: the turns of the scenario's rotation scheme laid out on the run from t0
+/// (rotation::Profile, both gimbals at 0 at t0 as the simulator starts them), for rins plot.
+void write_moves_csv(const std::filesystem::path& path, const config::Scenario& scenario, double t0, double t1) {
+  CsvWriter csv(path.string(), {"t_start", "t_end", "axis", "angle_deg", "theta_x_start_deg", "theta_z_start_deg"});
+  if (!scenario.sim.scheme.segments.empty() && t1 > t0) {
+    const rotation::Profile profile(scenario.sim.scheme, t1 - t0);
+    for (const rotation::Profile::Move& m : profile.moves()) {
+      if (m.t_start > t1 - t0) break;
+      csv.write_cells({t0 + m.t_start, t0 + m.t_end(), rotation::axis_name(m.axis),
+                       m.sign * m.shape.angle * units::kRadToDeg, m.theta_x0 * units::kRadToDeg,
+                       m.theta_z0 * units::kRadToDeg});
+    }
+  }
+  csv.close();
+}
+/// DIR/summary.txt: the printed result, for the report of rins plot (checked with it by commit_and_print).
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  file << text;
+  file.close();
+  if (!file) throw std::runtime_error("cannot write " + path.string());
 }
 }  // namespace
 
@@ -169,7 +234,7 @@ Command add_calibrate(CLI::App& app) {
       app, "calibrate",
       "Online calibration filter over the scenario simulated on the fly (default: the paper's experiment) or over "
       "a log: print the calibration table; write DIR/states.csv, calibration.yaml, nav_prior.csv, nav_final.csv, "
-      "scenario.resolved.yaml");
+      "scenario.resolved.yaml, table.csv, moves.csv, summary.txt");
   opt->scenario.add_to(*sub, /*overrides=*/true);
   opt->log.add_to(*sub, /*required=*/false,
                   "truth CSV with the log's times: truth column (parameters from the scenario) and errors");
@@ -182,6 +247,7 @@ Command add_calibrate(CLI::App& app) {
       ->excludes(opt->log.log);
   sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
   sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt, status] {
             CalibrateInputs in = opt->in;
             if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
@@ -197,6 +263,9 @@ Command add_calibrate(CLI::App& app) {
             }
             std::ostringstream text;
             print_summary(text, s);
+            write_table_csv(out.temp("table.csv"), s);  // for rins plot: the table, the turns, the printed text
+            write_moves_csv(out.temp("moves.csv"), scenario, s.t0, s.t1);
+            write_text_file(out.temp("summary.txt"), text.str());
             commit_and_print(out, text.str());  // the online files, also when an offline stage failed
             for (const StageFailure& f : s.failures) {
               note(f.stage + " failed: " + f.message + "; the online result above stands");

@@ -15,6 +15,7 @@
 
 #include "filter/analysis/consistency.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -288,6 +289,7 @@ Command add_consistency(CLI::App& app) {
       "initial errors drawn from the filter's initial covariance, fresh noise), average NEES of the state and of each "
       "block, average NIS of the ZUPTs, innovation whiteness; write DIR/nees.csv, nis.csv, summary.csv");
   add_options(*sub, *opt);
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] { opt->exit_code = run(*opt); }, [opt] { return opt->exit_code; }};
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 #include "tools/log_io.hpp"
 #include "models/units.hpp"
 
@@ -57,6 +58,7 @@ Command add_navigate(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/false);
   opt->log.add_to(*sub, /*required=*/true, "truth CSV with the log's times: adds the errors to nav.csv");
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
             NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader};

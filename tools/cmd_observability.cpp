@@ -12,6 +12,7 @@
 
 #include "filter/analysis/observability.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 #include "models/units.hpp"
 
 namespace rins::tools::cli {
@@ -57,6 +58,7 @@ Command add_observability(CLI::App& app) {
   sub->add_option("--duration-s", opt->duration_s, "simulated duration in s (overrides run.duration_s)")
       ->check(bounded(0.0, config::kMaxDurationS, true));
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             std::vector<std::filesystem::path> paths;
             for (const auto& c : opt->configs) paths.push_back(resolve_config(c));

@@ -12,6 +12,7 @@
 #include "filter/analysis/tuning.hpp"
 #include "models/earth.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 #include "tools/finite.hpp"
 #include "models/units.hpp"
 
@@ -305,6 +306,7 @@ Command add_tune(CLI::App& app) {
       "simulated on the fly (ZUPT gate off while tuning): print start and tuned values; write DIR/tuned.yaml (the "
       "scenario with the tuned filter noise) and DIR/tune_trace.csv");
   add_options(*sub, *opt);
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] { run(*opt); }};
 }
 

@@ -1,0 +1,12 @@
+# tests/plot: `rins plot` and `--plots` (tools/plot.hpp, tools/plot/rins_plot.py; issue 11).
+# run_plots.sh <rins> <out> <case>; the chromium case loads the report of the calibrate case.
+set(RINS_PLOT_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
+foreach(case calibrate navigate consistency allan tune observability no_matplotlib no_python bad_folder chromium)
+  add_test(NAME plot_${case}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_plots.sh $<TARGET_FILE:rins> ${RINS_PLOT_OUT} ${case}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(plot_${case} PROPERTIES TIMEOUT 600)
+endforeach()
+set_tests_properties(plot_calibrate PROPERTIES FIXTURES_SETUP rins_plot_report)
+set_tests_properties(plot_chromium PROPERTIES FIXTURES_REQUIRED rins_plot_report SKIP_RETURN_CODE 77)
+rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
