@@ -7,6 +7,8 @@ foreach(case calibrate navigate consistency allan tune observability no_matplotl
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(plot_${case} PROPERTIES TIMEOUT 600)
 endforeach()
-set_tests_properties(plot_calibrate PROPERTIES FIXTURES_SETUP rins_plot_report)
-set_tests_properties(plot_chromium PROPERTIES FIXTURES_REQUIRED rins_plot_report SKIP_RETURN_CODE 77)
+# calibrate runs 1300 s twice with the smoother (about 25 s on an idle 2-core machine): long, and
+# so is the Chromium test of its report
+set_tests_properties(plot_calibrate PROPERTIES FIXTURES_SETUP rins_plot_report LABELS long)
+set_tests_properties(plot_chromium PROPERTIES FIXTURES_REQUIRED rins_plot_report SKIP_RETURN_CODE 77 LABELS long)
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})

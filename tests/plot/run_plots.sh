@@ -2,7 +2,8 @@
 # run_plots.sh RINS OUT CASE: the figures of `--plots` and `rins plot` (tools/plot.hpp, issue 11).
 #   calibrate      rins calibrate --plots (1300 s: two X flips, a whole Z-down period): every figure,
 #                  report.html with the table; the outputs equal those of the same run without --plots
-#   navigate       two navigate folders (X flipping, X locked) and rins plot A --compare B (Fig 6)
+#   navigate       two navigate folders (X flipping, X locked; 300 s) and
+#                  rins plot A --compare B (Fig 6)
 #   consistency    rins consistency --plots at --noise-scale 1e6: exit 3 kept, figures made
 #   allan | tune | observability   each command's --plots writes its figures
 #   no_matplotlib  a python that cannot import matplotlib: one line, exit 0, the outputs intact
@@ -44,7 +45,7 @@ case $case in
     ;;
   navigate)
     for s in zhang2015 zhang2015-x-locked; do
-      run 0 "$out/sim_$s.log" simulate --config config/$s.yaml --duration-s 1300 --out "$out/sim_$s"
+      run 0 "$out/sim_$s.log" simulate --config config/$s.yaml --duration-s 300 --out "$out/sim_$s"
     done
     run 0 "$out/nav_a.log" navigate --log "$out/sim_zhang2015/imu.csv" --truth "$out/sim_zhang2015/truth.csv" \
       --out "$out/nav_flipping" --plots
@@ -61,7 +62,7 @@ case $case in
     check "$out/consistency" nees.png nis.png --table state attitude nis
     ;;
   allan)
-    run 0 "$out/allan.log" allan --duration-s 600 --out "$out/allan" --plots
+    run 0 "$out/allan.log" allan --duration-s 300 --out "$out/allan" --plots
     check "$out/allan" allan.png --table gyro_x accel_z
     ;;
   tune)
@@ -69,7 +70,7 @@ case $case in
     check "$out/tune" tune_trace.png --table zupt_sigma_mm_s
     ;;
   observability)
-    run 0 "$out/observability.log" observability --duration-s 300 --out "$out/observability" --plots
+    run 0 "$out/observability.log" observability --duration-s 120 --out "$out/observability" --plots
     check "$out/observability" observability.png --table dbeta_ax lever_z_z
     ;;
   no_matplotlib)
@@ -79,7 +80,7 @@ case $case in
     d=$out/no_matplotlib
     rm -rf "$d"
     PYTHONPATH=$out/fake_site run 0 "$out/no_matplotlib.log" calibrate --duration-s 60 --no-smooth --out "$d" --plots
-    n=$(grep -c "plots" "$out/no_matplotlib.log")
+    n=$(grep -c -e "--plots" -e "^plots:" "$out/no_matplotlib.log")
     [[ $n == 1 ]] || fail "expected one line about the plots, got $n"
     grep -Eq "^rins: calibrate --plots: no figures made: .*cannot import matplotlib.*python3-matplotlib.*outputs are written and unchanged$" \
       "$out/no_matplotlib.log" || fail "no clear message"

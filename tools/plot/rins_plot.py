@@ -279,10 +279,13 @@ def zoom_converged(ax, tt, est, sig3, truth, unit, lim):
     zl = robust_limits(sets, pad=0.1)
     if zl:
         ins.set_ylim(*zl)
+    ins.set_xlim(t[0], t[-1])
     ins.tick_params(labelsize=7)
     ins.set_title(f"zoom: converged part [{unit}]", fontsize=8, pad=2)
     ins.grid(True, alpha=0.3)
-    ax.indicate_inset_zoom(ins, edgecolor="0.5")
+    _, connectors = ax.indicate_inset_zoom(ins, edgecolor="0.5")
+    for c in connectors:  # the box says where; lines across the panel would only clutter it
+        c.set_visible(False)
 
 
 def horizontal_velocity_error(nav):
@@ -613,24 +616,38 @@ def plot_tune(rep, folder, compare):
     stages = t["stage"]
     fig, axes = plt.subplots(2, 1, figsize=FIGSIZE, sharex=True)
     ax = axes[0]
+    ll_abs = t["log_likelihood"]
+    top = float(np.nanmax(ll_abs)) if np.isfinite(ll_abs).any() else 0.0
+    ll = ll_abs - top  # relative to the best: no offset in the axis labels
     for stage in dict.fromkeys(stages):
         sel = np.array([s == stage for s in stages])
-        ax.plot(ev[sel], t["log_likelihood"][sel], "o", ms=3, label=f"{stage}")
-    ll = t["log_likelihood"]
+        ax.plot(ev[sel], ll[sel], "o", ms=3, label=f"{stage}")
     best = np.fmax.accumulate(np.where(np.isfinite(ll), ll, -np.inf))
     ax.plot(ev, np.where(np.isfinite(best), best, np.nan), "-", color="k", lw=1, label="best so far")
-    ax.set_ylabel("innovation log-likelihood [–]")
+    ax.set_ylabel(f"log-likelihood − best ({top:.6g}) [–]")
     finite = ll[np.isfinite(ll)]
-    if finite.size > 3:  # the early, far-off evaluations would flatten the rest
+    title = "Likelihood trace of the search"
+    if finite.size > 20:  # the early, far-off evaluations would flatten the rest
         lo = np.percentile(finite, 10)
         ax.set_ylim(lo - 0.05 * (finite.max() - lo), finite.max() + 0.05 * (finite.max() - lo))
-    ax.set_title("Likelihood trace of the search (y-range from the 10th percentile)", fontsize=10)
+        title += f" (y-range from the 10th percentile: {int((finite < lo - 0.05 * (finite.max() - lo)).sum())} " \
+                 "evaluations below it)"
+    failed = int((~np.isfinite(ll)).sum())
+    if failed:
+        title += f"; {failed} evaluations whose filter failed have no likelihood"
+    ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     ax = axes[1]
+    ratios = []
     for p in params:
         v = t[p]
-        ax.semilogy(ev, v / v[0], "-", lw=1, label=f"{p} (start {v[0]:.3g})")
+        ax.plot(ev, v / v[0], "-", lw=1, label=f"{p} (start {v[0]:.3g})")
+        ratios.append(v / v[0])
+    r = np.concatenate(ratios) if ratios else np.array([1.0])
+    r = r[np.isfinite(r) & (r > 0)]
+    if r.size and r.max() / r.min() > 10:  # a log axis only when the values span decades
+        ax.set_yscale("log")
     ax.set_ylabel("value / start value [–]")
     ax.set_xlabel("evaluation (filter run)")
     ax.set_title("Tuned parameters, relative to their start values", fontsize=10)
@@ -642,7 +659,7 @@ def plot_tune(rep, folder, compare):
              "the best so far; and each tuned parameter relative to its start value (tune_trace.csv).")
     k = int(np.nanargmax(np.where(np.isfinite(ll), ll, -np.inf))) if np.isfinite(ll).any() else 0
     rows = [[p, f"{t[p][0]:.4g}", f"{t[p][k]:.4g}"] for p in params]
-    rep.sections.append(f"<h2>Best evaluation ({int(ev[k])}, log-likelihood {ll[k]:.6g})</h2>\n" +
+    rep.sections.append(f"<h2>Best evaluation ({int(ev[k])}, log-likelihood {ll_abs[k]:.6g})</h2>\n" +
                         table_html(rows, ["parameter (its key's unit)", "start", "best in the trace"]))
 
 
@@ -728,16 +745,7 @@ def main():
     who = f"{args.from_command} --plots" if args.from_command else "plot"
     keep = "; the numerical outputs are written and unchanged" if args.from_command else ""
     start = time.monotonic()
-    try:
-        import numpy  # noqa: F401
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot  # noqa: F401
-    except Exception as e:  # ImportError, or a broken installation
-        fail(3, f"{who}: no figures made: {sys.executable} cannot import matplotlib/numpy ({type(e).__name__}: {e}); "
-                f"install python3-matplotlib (Debian) or set RINS_PYTHON to a python that has it{keep}")
-    try:
+    try:  # the folder first: it needs no matplotlib
         if not os.path.isdir(args.dir):
             raise FolderError(f"{args.dir}: not a directory")
         kind = detect_kind(args.dir)
@@ -748,6 +756,18 @@ def main():
                 raise FolderError(f"--compare {c}: a {detect_kind(c)} folder, not {kind} like {args.dir}")
         if args.compare and kind != "navigate":
             raise FolderError(f"--compare draws navigate folders together; {args.dir} is a {kind} folder")
+    except FolderError as e:
+        fail(2, f"{who}: no figures made: {e}{keep}")
+    try:
+        import numpy  # noqa: F401
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot  # noqa: F401
+    except Exception as e:  # ImportError, or a broken installation
+        fail(3, f"{who}: no figures made: {sys.executable} cannot import matplotlib/numpy ({type(e).__name__}: {e}); "
+                f"install python3-matplotlib (Debian) or set RINS_PYTHON to a python that has it{keep}")
+    try:
         rep = Report(args.dir)
         PLOTTERS[kind](rep, args.dir, args.compare)
         # PNGs of an earlier run that this one did not draw would contradict it
