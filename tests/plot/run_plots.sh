@@ -8,6 +8,7 @@
 #   allan | tune | observability   each command's --plots writes its figures
 #   no_matplotlib  a python that cannot import matplotlib: one line, exit 0, the outputs intact
 #   no_python      RINS_PYTHON names no program: one line, exit 0
+#   installed      the binary in an install layout runs the script installed beside it
 #   bad_folder     rins plot on a folder of no known kind: exit 2, one line
 #   chromium       report.html of the calibrate case loads in headless Chromium without console
 #                  errors; screenshot OUT/calibrate/report_screenshot.png (skip, 77, without chromium)
@@ -97,6 +98,20 @@ case $case in
     grep -Eq "^rins: observability --plots: no figures made: cannot run .*no-such-python" "$out/no_python.log" ||
       fail "no clear message"
     [[ -s $d/observability.csv ]] || fail "no observability.csv"
+    ;;
+  installed)
+    # the install layout (cmake --install: bin/rins, share/rins/rins_plot.py): the binary takes the
+    # script beside it, not the source tree's (the copy says so)
+    inst=$out/inst
+    rm -rf "$inst" "$out/inst_obs"
+    mkdir -p "$inst/bin" "$inst/share/rins"
+    cp "$rins" "$inst/bin/rins"
+    sed 's/^PROG = "rins plot"$/&\nprint("rins_plot.py: the installed copy", file=sys.stderr)/' \
+      "$here/../../tools/plot/rins_plot.py" >"$inst/share/rins/rins_plot.py"
+    grep -q "the installed copy" "$inst/share/rins/rins_plot.py" || fail "could not mark the installed copy"
+    rins=$inst/bin/rins run 0 "$out/installed.log" observability --duration-s 60 --out "$out/inst_obs" --plots
+    grep -q "^rins_plot.py: the installed copy" "$out/installed.log" || fail "the installed binary ran another script"
+    check "$out/inst_obs" observability.png
     ;;
   bad_folder)
     mkdir -p "$out/empty"

@@ -361,6 +361,8 @@ def plot_calibrate_velocity(rep, folder):
         rep.save(fig, "z_down_fluctuation.png",
                  "Paper Fig 10: east and north velocity error (mm/s) through the first Z-down period, "
                  "less a quadratic trend fitted over the period, with the prior and with the final calibration.")
+    if not flips:
+        return
     # 3. the stages at the flips (paper Figs 12-13): a window around each of the first two flips
     fig, axes = plt.subplots(2, min(2, len(flips)), figsize=FIGSIZE, squeeze=False)
     for k, (s, e) in enumerate(flips[:2]):
