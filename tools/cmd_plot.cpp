@@ -137,8 +137,8 @@ Command add_plot(CLI::App& app) {
       app, "plot",
       "Figures of an output folder of rins (calibrate, navigate or run, consistency, allan, tune, observability; the "
       "kind is found from its files) as PNG in DIR/plots/ and one self-contained DIR/report.html with the result "
-      "table; with --compare, other folders of the same kind drawn on the same axes (e.g. the azimuth error of two "
-      "navigate folders). Uses python3 with matplotlib (Debian: python3-matplotlib); RINS_PYTHON names another "
+      "table; with --compare, other navigate folders drawn on the same axes (the azimuth error of X locked against "
+      "X flipping, paper Fig 6). Uses python3 with matplotlib (Debian: python3-matplotlib); RINS_PYTHON names another "
       "interpreter, RINS_PLOT_SCRIPT another script");
   sub->add_option("DIR", opt->dir, "output folder of a rins command")->required();
   sub->add_option("--compare", opt->compare, "another output folder of the same kind, repeatable");
