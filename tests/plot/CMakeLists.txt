@@ -1,7 +1,7 @@
 # tests/plot: `rins plot` and `--plots` (tools/plot.hpp, tools/plot/rins_plot.py; issue 11).
 # run_plots.sh <rins> <out> <case>; the chromium case loads the report of the calibrate case.
 set(RINS_PLOT_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
-foreach(case calibrate navigate consistency allan tune observability no_matplotlib no_python installed bad_folder chromium)
+foreach(case calibrate calibrate_exit4 navigate consistency allan tune observability no_matplotlib no_python installed bad_folder chromium)
   add_test(NAME plot_${case}
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_plots.sh $<TARGET_FILE:rins> ${RINS_PLOT_OUT} ${case}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

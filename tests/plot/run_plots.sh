@@ -2,6 +2,7 @@
 # run_plots.sh RINS OUT CASE: the figures of `--plots` and `rins plot` (tools/plot.hpp, issue 11).
 #   calibrate      rins calibrate --plots (1300 s: two X flips, a whole Z-down period): every figure,
 #                  report.html with the table; the outputs equal those of the same run without --plots
+#   calibrate_exit4  a log with lost rows: exit 4 (model does not fit) kept, figures made
 #   navigate       two navigate folders (X flipping, X locked; 300 s) and
 #                  rins plot A --compare B (Fig 6)
 #   consistency    rins consistency --plots at --noise-scale 1e6: exit 3 kept, figures made
@@ -43,6 +44,19 @@ case $case in
     for f in states.csv calibration.yaml smoothed_calibration.yaml nav_prior.csv nav_final.csv table.csv moves.csv; do
       cmp -s "$d/$f" "$out/calibrate_noplots/$f" || fail "$f differs with --plots"
     done
+    ;;
+  calibrate_exit4)
+    # a log with lost rows (read with --max-interval-ratio 0): the model does not fit, exit 4, and
+    # the figures are still made, the status kept
+    d=$out/calibrate_exit4
+    rm -rf "$d" "$out/sim_exit4"
+    run 0 "$out/sim_exit4.log" simulate --duration-s 300 --out "$out/sim_exit4"
+    awk 'NR == 1 || NR < 100 || (NR - 100) % 100 != 0 || ++n > 40' "$out/sim_exit4/imu.csv" >"$out/sim_exit4/dropped.csv"
+    run 4 "$out/calibrate_exit4.log" calibrate --log "$out/sim_exit4/dropped.csv" --config \
+      "$out/sim_exit4/scenario.resolved.yaml" --max-interval-ratio 0 --no-smooth --no-fit --out "$d" --plots
+    grep -q "^model: does not fit" "$out/calibrate_exit4.log" || fail "no model verdict"
+    check "$d" states_dbeta.png states_lever_arms.png states_gyro_drift.png states_accel_bias.png velocity_error.png \
+      --table dbeta_ax accel_bias_z
     ;;
   navigate)
     for s in zhang2015 zhang2015-x-locked; do
