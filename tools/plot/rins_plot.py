@@ -512,9 +512,24 @@ def plot_consistency(rep, folder, compare):
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
     nees = read_numeric_csv(os.path.join(folder, "nees.csv"))
     nis = read_numeric_csv(os.path.join(folder, "nis.csv"))
     checks = [c[:-6] for c in nees if c.endswith("_lower")]
+    info = {}  # check -> "dof N, X % of epochs inside" from summary.csv
+    spath = os.path.join(folder, "summary.csv")
+    if os.path.isfile(spath):
+        sm = read_csv(spath, text_columns=("check", "test"))
+        for i, c in enumerate(sm["check"]):
+            parts = []
+            if not math.isnan(sm["dof"][i]):
+                parts.append(f"dof {sm['dof'][i]:.0f}")
+            if not math.isnan(sm["inside"][i]):
+                parts.append(f"{100 * sm['inside'][i]:.0f} % of epochs inside")
+            if sm["test"][i]:
+                parts.append(f"test: {sm['test'][i]}")
+            info[c] = ", ".join(parts)
     tt, tlabel = time_axis(nees["t"])
     cols = 3
     rows = (len(checks) + cols - 1) // cols
@@ -525,7 +540,12 @@ def plot_consistency(rep, folder, compare):
         ax.plot(tt, nees[c], color="tab:blue", lw=1.0, label="ANEES before the ZUPT")
         ax.plot(tt, nees[c + "_post"], color="tab:purple", lw=0.8, alpha=0.7, label="after the ZUPT")
         ax.set_yscale("log")
-        ax.set_title(c, fontsize=10)
+        plain = FuncFormatter(lambda v, _: f"{v:g}")  # 3, not 3×10⁰
+        ax.yaxis.set_major_formatter(plain)
+        lo, hi = ax.get_ylim()
+        ax.yaxis.set_minor_formatter(plain if hi / lo < 30 else NullFormatter())  # labels between decades: few decades only
+        ax.tick_params(axis="y", which="minor", labelsize=7)
+        ax.set_title(f"{c} ({info[c]})" if info.get(c) else c, fontsize=9)
         ax.set_ylabel("average NEES [–]")
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.ravel()[len(checks):]:
@@ -544,7 +564,7 @@ def plot_consistency(rep, folder, compare):
     ax.axhline(3.0, color="k", ls=":", lw=1, label="expected (3 DOF)")
     ax.set_xlabel(tlabel)
     ax.set_ylabel("average NIS [–]")
-    ax.set_title("Average NIS of the ZUPT innovations over the runs")
+    ax.set_title("Average NIS of the ZUPT innovations over the runs" + (f" ({info['nis']})" if info.get("nis") else ""))
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=9)
     fig.tight_layout()
