@@ -157,17 +157,20 @@ void write_csv(const std::filesystem::path& path, const std::array<filter::Allan
 
 /// DIR/allan_fit.csv: per sensor the IEEE 952 terms fitted to its curve (N²/τ + (2 ln2/π) B² +
 /// K²τ/3, in the curve's units: N in deg/h·√s or µg·√s, B in deg/h or µg, K in deg/h/√s or µg/√s),
-/// for the fitted lines of rins plot; the configured truth when simulated, empty from a log.
+/// for the fitted lines of rins plot; the configured truth when simulated, empty from a log; a
+/// value that is not finite (no fit) is an empty cell.
 void write_fit_csv(const std::filesystem::path& path, const std::array<filter::AllanCurve, 6>& curves,
                    const std::optional<config::Scenario>& scenario) {
   CsvWriter csv(path.string(), {"sensor", "unit", "white_N", "bias_instability_B", "rate_random_walk_K", "true_N",
                                 "true_K", "true_gm_sigma", "true_gm_time_s"});
+  const auto cell = [](double v) { return std::isfinite(v) ? CsvCell(v) : CsvCell(); };  // no fit: empty
   for (int i = 0; i < 6; ++i) {
     const filter::NoiseModel ieee = filter::fit_ieee(curves[i]);
-    std::vector<CsvCell> cells{kSensors[i], i < 3 ? "deg/h" : "ug", ieee.white, ieee.flicker, ieee.rrw};
+    std::vector<CsvCell> cells{kSensors[i], i < 3 ? "deg/h" : "ug", cell(ieee.white), cell(ieee.flicker),
+                               cell(ieee.rrw)};
     if (scenario) {
       const filter::NoiseModel truth = configured_noise(scenario->sim.noise, i);
-      cells.insert(cells.end(), {truth.white, truth.rrw, truth.gm_sigma, truth.gm_time_s});
+      cells.insert(cells.end(), {cell(truth.white), cell(truth.rrw), cell(truth.gm_sigma), cell(truth.gm_time_s)});
     } else {
       cells.insert(cells.end(), {CsvCell(), CsvCell(), CsvCell(), CsvCell()});
     }

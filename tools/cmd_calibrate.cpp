@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <sstream>
 #include <string_view>
 #include <tuple>
@@ -138,19 +139,19 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
        << stages << " flip stages used (Δβ needs a Z-up and a Z-down period, the lever arms two flip stages)\n";
   }
 }
-}  // namespace
 
-namespace {
-/// DIR/table.csv: the printed calibration table as numbers, for rins plot (tools/README.md).
+/// DIR/table.csv: the printed calibration table as numbers, for rins plot (tools/README.md); a cell
+/// the table prints as "-" is empty.
 void write_table_csv(const std::filesystem::path& path, const CalibrateSummary& s) {
   CsvWriter csv(path.string(), {"parameter", "unit", "truth", "online", "online_3sigma", "smoothed", "smoothed_3sigma",
                                 "fit", "fit_3sigma"});
+  const auto cell = [](double v) { return std::isfinite(v) ? CsvCell(v) : CsvCell(); };  // "-" in the print
   for (const SideBySideRow& row : side_by_side_rows(s)) {
     std::vector<CsvCell> cells{row.online->name, row.online->unit,
-                               s.have_truth && row.online->truth ? CsvCell(*row.online->truth) : CsvCell()};
+                               s.have_truth && row.online->truth ? cell(*row.online->truth) : CsvCell()};
     for (const filter::CalibrationRow* m : {row.online, row.smoothed, row.fit}) {
-      cells.push_back(m != nullptr ? CsvCell(m->estimate) : CsvCell());
-      cells.push_back(m != nullptr ? CsvCell(3.0 * m->sigma) : CsvCell());
+      cells.push_back(m != nullptr ? cell(m->estimate) : CsvCell());
+      cells.push_back(m != nullptr ? cell(3.0 * m->sigma) : CsvCell());
     }
     csv.write_cells(cells);
   }
@@ -158,20 +159,25 @@ void write_table_csv(const std::filesystem::path& path, const CalibrateSummary& 
 }
 
 /// DIR/moves.csv: the turns of the scenario's rotation scheme laid out on the run from t0
-/// (rotation::Profile, both gimbals at 0 at t0 as the simulator starts them), for rins plot.
+/// (rotation::Profile, both gimbals at 0 at t0 as the simulator starts them), for rins plot. A
+/// scheme the profile refuses over this run (too many turns for a long log) leaves the file with
+/// its header only: the figures then go without the turns, the run is not failed for them.
 void write_moves_csv(const std::filesystem::path& path, const config::Scenario& scenario, double t0, double t1) {
   CsvWriter csv(path.string(), {"t_start", "t_end", "axis", "angle_deg", "theta_x_start_deg", "theta_z_start_deg"});
-  if (!scenario.sim.scheme.segments.empty() && t1 > t0) {
-    const rotation::Profile profile(scenario.sim.scheme, t1 - t0);
-    for (const rotation::Profile::Move& m : profile.moves()) {
-      if (m.t_start > t1 - t0) break;
-      csv.write_cells({t0 + m.t_start, t0 + m.t_end(), rotation::axis_name(m.axis),
-                       m.sign * m.shape.angle * units::kRadToDeg, m.theta_x0 * units::kRadToDeg,
-                       m.theta_z0 * units::kRadToDeg});
-    }
+  std::vector<rotation::Profile::Move> moves;
+  try {
+    if (!scenario.sim.scheme.segments.empty() && t1 > t0) moves = rotation::Profile(scenario.sim.scheme, t1 - t0).moves();
+  } catch (const std::invalid_argument&) {
+    moves.clear();
+  }
+  for (const rotation::Profile::Move& m : moves) {
+    if (m.t_start > t1 - t0) break;
+    csv.write_cells({t0 + m.t_start, t0 + m.t_end(), rotation::axis_name(m.axis), m.sign * m.shape.angle * units::kRadToDeg,
+                     m.theta_x0 * units::kRadToDeg, m.theta_z0 * units::kRadToDeg});
   }
   csv.close();
 }
+
 /// DIR/summary.txt: the printed result, for the report of rins plot (checked with it by commit_and_print).
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
   std::ofstream file(path, std::ios::binary | std::ios::trunc);

@@ -599,7 +599,8 @@ def plot_allan(rep, folder, compare):
         unit = "°/h" if gyro else "µg"
         ax.loglog(tau, a[col], "o-", color="k", ms=3, lw=1.0, label="Allan deviation")
         if s in fits:
-            N, B, K = fits[s]["white_N"], fits[s]["bias_instability_B"], fits[s]["rate_random_walk_K"]
+            N, B, K = (0.0 if math.isnan(v) else v for v in
+                       (fits[s]["white_N"], fits[s]["bias_instability_B"], fits[s]["rate_random_walk_K"]))
             if N > 0:
                 ax.loglog(tau, N / np.sqrt(tau), "--", color="tab:blue",
                           label=(f"ARW N = {N / 60:.3g} °/√h" if gyro else f"VRW N = {N:.3g} µg/√Hz"))
