@@ -17,6 +17,7 @@
 #include "tools/commands.hpp"
 #include "tools/monte_carlo.hpp"
 #include "tools/processes.hpp"
+#include "tools/plot.hpp"
 
 namespace rins::tools::cli {
 namespace {
@@ -308,6 +309,7 @@ Command add_consistency(CLI::App& app) {
       "initial errors drawn from the filter's initial covariance, fresh noise), average NEES of the state and of each "
       "block, average NIS of the ZUPTs, innovation whiteness; write DIR/nees.csv, nis.csv, summary.csv");
   add_options(*sub, *opt);
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] { opt->exit_code = run(*opt); }, [opt] { return opt->exit_code; }};
 }
 

@@ -14,6 +14,7 @@
 #include "filter/analysis/observability.hpp"
 #include "filter/offline/report.hpp"
 #include "tools/commands.hpp"
+#include "tools/plot.hpp"
 #include "models/units.hpp"
 
 namespace rins::tools::cli {
@@ -59,6 +60,7 @@ Command add_observability(CLI::App& app) {
       ->check(bounded(0.0, config::kMaxDurationS, true));
   add_layout_option(*sub, opt->layout);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
+  add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             std::vector<std::filesystem::path> paths;
             for (const auto& c : opt->configs) paths.push_back(resolve_config(c));
