@@ -47,7 +47,7 @@ struct Options {
 
 /// RMS over the components of block `check` (1-based block of the layout) of `v`.
 double block_rms(const std::vector<double>& v, int check) {
-  const filter::Block b = filter::Layout::blocks.at(static_cast<std::size_t>(check - 1));
+  const filter::Block b = filter::DefaultLayout::blocks.at(static_cast<std::size_t>(check - 1));
   double s = 0.0;
   for (int i = b.idx; i < b.idx + b.dof; ++i) s += v.at(static_cast<std::size_t>(i)) * v[static_cast<std::size_t>(i)];
   return std::sqrt(s / b.dof);
