@@ -135,9 +135,63 @@ const Names<rotation::Axis> kAxes = {{"x", rotation::Axis::X}, {"z", rotation::A
 const Names<nav::VerticalChannel::Mode> kVerticalModes = {
     {"reference_height", nav::VerticalChannel::Mode::ReferenceHeight}, {"free", nav::VerticalChannel::Mode::Free}};
 constexpr const char* kXyz[] = {"x", "y", "z"};
+const Names<LogMapping::Kind> kLogKinds = {{"increments", LogMapping::Kind::Increments}, {"rates", LogMapping::Kind::Rates}};
+const Names<LogMapping::AngleUnit> kAngleUnits = {{"rad", LogMapping::AngleUnit::Rad},
+                                                  {"deg", LogMapping::AngleUnit::Deg},
+                                                  {"mrad", LogMapping::AngleUnit::Mrad},
+                                                  {"arcsec", LogMapping::AngleUnit::Arcsec}};
+const Names<LogMapping::AccelUnit> kAccelUnits = {{"m/s", LogMapping::AccelUnit::MPerS},
+                                                  {"m/s2", LogMapping::AccelUnit::MPerS2},
+                                                  {"g", LogMapping::AccelUnit::G},
+                                                  {"mg", LogMapping::AccelUnit::MilliG},
+                                                  {"ug", LogMapping::AccelUnit::MicroG}};
+const Names<LogMapping::TimeUnit> kTimeUnits = {{"s", LogMapping::TimeUnit::S},
+                                                {"ms", LogMapping::TimeUnit::Ms},
+                                                {"us", LogMapping::TimeUnit::Us},
+                                                {"ns", LogMapping::TimeUnit::Ns}};
 constexpr int kMaxTimes = 100000;  ///< bound on `times`, against a typo expanding into billions of segments
 
 // ---- the schema (shared by Reader and Writer) -------------------------------------------------
+
+template <class V>
+void log_mapping(V& v, LogMapping& m) {
+  v.text("time", m.time);
+  v.choice("time_unit", m.time_unit, kTimeUnits);
+  v.num("time_offset_s", m.time_offset_s, 1.0, magnitude(1e10, "s, up to 300 years"));
+  v.names("gyro", m.gyro, 3, 3);
+  v.names("accel", m.accel, 3, 3);
+  v.choice("kind", m.kind, kLogKinds);
+  v.choice("gyro_unit", m.gyro_unit, kAngleUnits);
+  v.choice("accel_unit", m.accel_unit, kAccelUnits);
+  v.names("axes", m.axes, 3, 3);
+  v.names("encoders", m.encoders, 0, 2);
+  v.choice("encoder_unit", m.encoder_unit, kAngleUnits);
+  v.require(!m.time.empty(), "time", "must name a column");
+  const bool increments = m.kind == LogMapping::Kind::Increments;
+  v.require(m.accel_unit != (increments ? LogMapping::AccelUnit::MPerS2 : LogMapping::AccelUnit::MPerS), "accel_unit",
+            increments ? "m/s2 is a unit of specific force: increments are in m/s (or g, mg, ug: g·s)"
+                       : "m/s is a unit of velocity increments: rates are in m/s2 (or g, mg, ug)");
+  const auto axes = parse_axes(m.axes);
+  v.require(axes.has_value(), "axes",
+            "must be a proper rotation of the log's axes: three of x, y, z each once, each with an optional '-', "
+            "of determinant +1 (e.g. [x, -y, -z] or [y, x, -z])");
+  v.require(m.encoders.empty() || m.encoders.size() == 2, "encoders", "must be [theta_x, theta_z] columns or []");
+  v.require(m.encoders.empty() || !axes || (axes->index[0] == 0 && axes->index[2] == 2), "axes",
+            "with encoders, s x and z must be the log's x and z (with a sign): the gimbals turn about them; "
+            "a fixed IMU (encoders: []) may permute its axes");
+  std::vector<std::string> all{m.time};
+  all.insert(all.end(), m.gyro.begin(), m.gyro.end());
+  all.insert(all.end(), m.accel.begin(), m.accel.end());
+  all.insert(all.end(), m.encoders.begin(), m.encoders.end());
+  std::string duplicate, empty_key;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (all[i].empty()) empty_key = "a column name is empty";
+    for (std::size_t j = 0; j < i; ++j)
+      if (all[i] == all[j] && duplicate.empty()) duplicate = all[i];
+  }
+  v.require(empty_key.empty(), "gyro", "every column name must be non-empty");
+  v.require(duplicate.empty(), "gyro", "column '" + duplicate + "' is named twice in the log section");
+}
 
 template <class V, class S, std::size_t N>
 void fields(V& v, S& obj, const Field<S> (&table)[N]) {
@@ -236,6 +290,7 @@ void scenario_schema(V& v, Scenario& s) {
       i.num("lever_arm_mm", is.lever_arm, units::kMmToM, within(1e-3, 1000.0));
     });
   });
+  v.section("log", [&](V& r) { log_mapping(r, s.log); });
 }
 
 // ---- Reader --------------------------------------------------------------------------------
@@ -350,6 +405,23 @@ class Reader {
     if (const auto e = lookup(key, need)) {
       if (!e->value.IsScalar()) fail(e->at, sub(key), "expected a string, got " + describe(e->value));
       out = e->value.Scalar();
+    }
+  }
+
+  /// A list of `min`..`max` strings (column names, axes).
+  void names(const char* key, std::vector<std::string>& out, std::size_t min, std::size_t max) {
+    const auto e = lookup(key, Need::Optional);
+    if (!e) return;
+    const std::string count = min == max ? std::to_string(min) : std::to_string(min) + " to " + std::to_string(max);
+    if (!e->value.IsSequence() || e->value.size() < min || e->value.size() > max)
+      fail(e->at, sub(key), "expected a list of " + count + " names, got " + describe(e->value));
+    out.clear();
+    for (std::size_t i = 0; i < e->value.size(); ++i) {
+      const YAML::Node item = e->value[i];
+      if (!item.IsScalar() || item.Scalar().empty())
+        fail(item.Mark().is_null() ? e->at : item.Mark(), indexed(key, static_cast<int>(i)),
+             "expected a name, got " + describe(item));
+      out.push_back(item.Scalar());
     }
   }
 
@@ -542,6 +614,11 @@ class Writer {
     e_ << YAML::Key << key << YAML::Value << v;
   }
   void text(const char* key, std::string& v, Need = Need::Optional) { e_ << YAML::Key << key << YAML::Value << v; }
+  void names(const char* key, std::vector<std::string>& v, std::size_t, std::size_t) {
+    e_ << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const std::string& n : v) e_ << n;
+    e_ << YAML::EndSeq;
+  }
   void boolean(const char* key, bool& v) { e_ << YAML::Key << key << YAML::Value << (v ? "true" : "false"); }
   template <class E>
   void choice(const char* key, E& v, Names<E> names, Need = Need::Optional) {
@@ -608,6 +685,59 @@ void check_not_truncated(const std::string& text, const std::string& origin) {
 }
 
 }  // namespace
+
+std::optional<AxisMap> parse_axes(const std::vector<std::string>& axes) {
+  if (axes.size() != 3) return std::nullopt;
+  AxisMap m;
+  Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
+  bool used[3] = {false, false, false};
+  for (int i = 0; i < 3; ++i) {
+    std::string_view a = axes[static_cast<std::size_t>(i)];
+    m.sign[i] = 1.0;
+    if (!a.empty() && (a[0] == '-' || a[0] == '+')) {
+      m.sign[i] = a[0] == '-' ? -1.0 : 1.0;
+      a.remove_prefix(1);
+    }
+    if (a.size() != 1 || a[0] < 'x' || a[0] > 'z') return std::nullopt;
+    m.index[i] = a[0] - 'x';
+    if (used[m.index[i]]) return std::nullopt;
+    used[m.index[i]] = true;
+    r(i, m.index[i]) = m.sign[i];
+  }
+  if (!(r.determinant() > 0.0)) return std::nullopt;
+  return m;
+}
+
+double angle_unit_rad(LogMapping::AngleUnit u) {
+  switch (u) {
+    case LogMapping::AngleUnit::Rad: return 1.0;
+    case LogMapping::AngleUnit::Deg: return units::kDegToRad;
+    case LogMapping::AngleUnit::Mrad: return 1e-3;
+    case LogMapping::AngleUnit::Arcsec: return units::kArcsecToRad;
+  }
+  return 1.0;
+}
+
+double accel_unit_si(LogMapping::AccelUnit u) {
+  switch (u) {
+    case LogMapping::AccelUnit::MPerS:
+    case LogMapping::AccelUnit::MPerS2: return 1.0;
+    case LogMapping::AccelUnit::G: return units::kStandardGravity;
+    case LogMapping::AccelUnit::MilliG: return 1e-3 * units::kStandardGravity;
+    case LogMapping::AccelUnit::MicroG: return units::kMicroGToMPerS2;
+  }
+  return 1.0;
+}
+
+double time_unit_s(LogMapping::TimeUnit u) {
+  switch (u) {
+    case LogMapping::TimeUnit::S: return 1.0;
+    case LogMapping::TimeUnit::Ms: return 1e-3;
+    case LogMapping::TimeUnit::Us: return 1e-6;
+    case LogMapping::TimeUnit::Ns: return 1e-9;
+  }
+  return 1.0;
+}
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin) {
   YAML::Node root;

@@ -6,8 +6,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -36,6 +38,41 @@ struct NavConfig {
   InitialConditions initial;
 };
 
+/// How `--log-format csv-map` reads a CSV log of another program (section `log`; config/README.md).
+/// The defaults read a rins CSV log.
+struct LogMapping {
+  enum class Kind { Increments, Rates };          ///< per-sample increments, or rates (per s)
+  enum class AngleUnit { Rad, Deg, Mrad, Arcsec };  ///< of angles (increments, encoders) or rates (per s)
+  enum class AccelUnit { MPerS, MPerS2, G, MilliG, MicroG };  ///< g units: g·s for increments, g for rates
+  enum class TimeUnit { S, Ms, Us, Ns };
+  std::string time = "t";                           ///< column of the sample time
+  TimeUnit time_unit = TimeUnit::S;
+  double time_offset_s = 0.0;                       ///< added to the time after its conversion to s
+  std::vector<std::string> gyro{"dtheta_x", "dtheta_y", "dtheta_z"};  ///< 3 columns, the log's axes
+  std::vector<std::string> accel{"dvel_x", "dvel_y", "dvel_z"};       ///< 3 columns, the log's axes
+  Kind kind = Kind::Increments;
+  AngleUnit gyro_unit = AngleUnit::Rad;
+  AccelUnit accel_unit = AccelUnit::MPerS;
+  /// s axis i = sign · log axis: "x", "-y", ... (a proper rotation: a signed permutation of
+  /// determinant +1; with encoders, x and z must stay ±x and ±z).
+  std::vector<std::string> axes{"x", "y", "z"};
+  std::vector<std::string> encoders{"enc_x", "enc_z"};  ///< [θx, θz] columns, or none: a fixed IMU (0)
+  AngleUnit encoder_unit = AngleUnit::Rad;
+};
+
+/// LogMapping::axes as indices and signs: s_i = sign[i] · log_{index[i]}; nullopt if not a proper
+/// signed permutation.
+struct AxisMap {
+  int index[3] = {0, 1, 2};
+  double sign[3] = {1.0, 1.0, 1.0};
+};
+std::optional<AxisMap> parse_axes(const std::vector<std::string>& axes);
+/// SI value per unit: rad per unit of angle, m/s per unit of velocity (increments) or m/s² per unit
+/// of specific force (rates), s per unit of time.
+double angle_unit_rad(LogMapping::AngleUnit u);
+double accel_unit_si(LogMapping::AccelUnit u);
+double time_unit_s(LogMapping::TimeUnit u);
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -44,6 +81,7 @@ struct Scenario {
   models::ImuParameters prior;    ///< "calibrated beforehand": what navigation compensates with
   NavConfig nav;
   filter::FilterConfig filter;    ///< the online calibration filter (section `filter`)
+  LogMapping log;                 ///< columns and units of a csv-map log (section `log`)
 };
 
 /// The largest scenario file load_scenario accepts, in bytes: a larger file (or an endless one

@@ -19,8 +19,12 @@ using L = filter::DefaultLayout;
 /// DIR/states.csv: the filter's state history, decimated to a rate (the last sample always).
 class StatesWriter {
  public:
-  StatesWriter(const std::string& path, bool with_truth, double rate_hz, const models::ImuParameters& prior)
-      : csv_(path, states_columns(with_truth)),
+  /// The extra columns of the log in `stream` (temp_c, ...) follow the states, their values those
+  /// of the sample of the row.
+  StatesWriter(const std::string& path, bool with_truth, double rate_hz, const models::ImuParameters& prior,
+               const SampleStream& stream)
+      : csv_(path, with_extra(states_columns(with_truth), stream.extra_columns())),
+        stream_(stream),
         with_truth_(with_truth),
         period_(rate_hz > 0.0 ? 1.0 / rate_hz : 0.0),
         prior_(prior),
@@ -69,12 +73,23 @@ class StatesWriter {
       row_[k++] = e.sigma[i];
       if (!nav && with_truth_) row_[k++] = tru[i - L::kNav];
     }
+    for (const double v : stream_.extra_values()) row_[k++] = v;
     csv_.write_row(row_);
     written_ = true;
     pending_ = false;
   }
 
+  static std::vector<std::string> with_extra(std::vector<std::string> columns, std::span<const std::string> extra) {
+    for (const std::string& c : extra) {
+      if (std::find(columns.begin(), columns.end(), c) != columns.end())
+        throw InputError("the log's extra column '" + c + "' has the name of a states.csv column; rename it");
+      columns.push_back(c);
+    }
+    return columns;
+  }
+
   CsvWriter csv_;
+  const SampleStream& stream_;
   bool with_truth_;
   double period_;
   const models::ImuParameters& prior_;
@@ -196,7 +211,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
                           "an entry is not finite (a sigma whose square overflows)");
   out.t0 = stream.sample().t;
   out.states_path = folder.final_path("states.csv");
-  StatesWriter states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior);
+  StatesWriter states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior, stream);
   states.offer(f, truth_now(), stream.truth());
   // progress: filter, the two navigation passes, then the offline estimates
   const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;

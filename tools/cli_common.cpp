@@ -74,10 +74,25 @@ config::Scenario ScenarioOptions::load(const std::filesystem::path& beside) cons
   return s;
 }
 
+void add_log_format_option(CLI::App& app, SampleSource& source, CLI::Option* log) {
+  std::string names;
+  for (const auto n : log_format_names()) names += (names.empty() ? "" : ", ") + std::string(n);
+  app.add_option_function<std::string>(
+         "--log-format", [&source](const std::string& name) { source.log_format.format = parse_log_format(name); },
+         "format of the log: " + names + " (tools/README.md; csv-map: columns and units from the scenario's log: "
+         "section); default rins-csv")
+      ->type_name("NAME")
+      ->check(CLI::IsMember(std::vector<std::string>(log_format_names().begin(), log_format_names().end())))
+      ->needs(log);
+}
+
+void use_log_mapping(SampleSource& source, const config::Scenario& scenario) { source.log_format.map = scenario.log; }
+
 void LogOptions::add_to(CLI::App& app, bool required, const std::string& truth_help) {
   log = app.add_option("--log", source.log_path,
-                       "IMU log (CSV: t,dtheta_x,dtheta_y,dtheta_z,dvel_x,dvel_y,dvel_z,enc_x,enc_z)");
+                       "IMU log (default format rins-csv: t,dtheta_x,dtheta_y,dtheta_z,dvel_x,dvel_y,dvel_z,enc_x,enc_z)");
   if (required) log->required();
+  add_log_format_option(app, source, log);
   if (CLI::Option* config = app.get_option_no_throw("--config"))
     config->description("scenario YAML file (default: scenario.resolved.yaml beside the log if there is one, else " +
                         std::string(kDefaultScenario) + ")");
@@ -112,7 +127,11 @@ void LogOptions::simulation_only(CLI::App& app) const {
 }
 
 std::pair<config::Scenario, SampleSource> LogOptions::resolve(const ScenarioOptions& scenario) const {
-  if (log->count() > 0) return {load(scenario), source};
+  if (log->count() > 0) {
+    std::pair<config::Scenario, SampleSource> out{load(scenario), source};
+    use_log_mapping(out.second, out.first);
+    return out;
+  }
   std::pair<config::Scenario, SampleSource> out{scenario.load(), SampleSource{}};
   out.second.simulation = out.first.sim;
   return out;

@@ -48,7 +48,12 @@ struct ScenarioOptions {
   config::Scenario load(const std::filesystem::path& beside = {}) const;
 };
 
-/// --log, --truth, --max-interval-ratio: a recorded run to read, and the scenario beside it.
+/// --log-format NAME (needs `log`): the format of the log in `source` (tools/log_io.hpp LogFormat).
+void add_log_format_option(CLI::App& app, SampleSource& source, CLI::Option* log);
+/// The log's format with, for csv-map, the scenario's `log:` section.
+void use_log_mapping(SampleSource& source, const config::Scenario& scenario);
+
+/// --log, --log-format, --truth, --max-interval-ratio: a recorded run to read, and the scenario beside it.
 struct LogOptions {
   SampleSource source;         ///< log_path, truth_path and the reader options
   CLI::Option* log = nullptr;  ///< the --log option

@@ -172,6 +172,7 @@ Command add_allan(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/true);
   CLI::Option* log = sub->add_option("--log", opt->source.log_path,
                                      "static IMU log (CSV: t,dtheta_x,...,enc_x,enc_z); the gimbals must not move");
+  add_log_format_option(*sub, opt->source, log);
   for (const char* name : {"--config", "--seed", "--duration-s"}) sub->get_option(name)->excludes(log);
   sub->add_option("--max-interval-ratio", opt->source.reader.max_interval_ratio,
                   "reject a time interval longer than this many times the first interval (0: no check)")
@@ -189,6 +190,9 @@ Command add_allan(CLI::App& app) {
               scenario = opt->scenario.load();
               scenario->sim.scheme.segments.clear();  // a static run: the gimbals stay at their start angles
               source.simulation = scenario->sim;
+            } else if (source.log_format.format == LogFormat::CsvMap) {  // the log: section beside the log
+              const auto dir = std::filesystem::path(source.log_path).parent_path();
+              use_log_mapping(source, opt->scenario.load(dir.empty() ? "." : dir));
             }
             OutputFolder out(opt->out, "allan");
             const StaticRun run = read_static(source);

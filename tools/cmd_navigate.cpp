@@ -59,7 +59,8 @@ Command add_navigate(CLI::App& app) {
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
-            NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader};
+            NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader,
+                              opt->log.source.log_format};
             OutputFolder out(opt->out, "navigate");
             NavigateSummary s;
             {

@@ -88,6 +88,7 @@ struct Options {
 void add_options(CLI::App& sub, Options& opt) {
   opt.scenario.add_to(sub, /*overrides=*/true);
   CLI::Option* log = sub.add_option("--log", opt.source.log_path, "IMU log (CSV) of a run; default: simulate the scenario");
+  add_log_format_option(sub, opt.source, log);
   sub.get_option("--config")
       ->description("scenario YAML file (default: scenario.resolved.yaml beside the log if there is one, else " +
                     std::string(kDefaultScenario) + ")");
@@ -186,6 +187,7 @@ Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
   const auto log_dir = std::filesystem::path(pb.source.log_path).parent_path();
   pb.scenario = opt.scenario.load(pb.simulated ? std::filesystem::path() : log_dir.empty() ? "." : log_dir);
   if (pb.simulated) pb.source.simulation = pb.scenario.sim;
+  use_log_mapping(pb.source, pb.scenario);
   pb.start = start_config(pb.scenario, o, opt.start_scale);
   pb.jitter = opt.base_velocity_mm_s * 1e-3;
   return pb;

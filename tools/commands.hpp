@@ -20,6 +20,7 @@ Command add_allan(CLI::App& app);
 Command add_consistency(CLI::App& app);
 Command add_observability(CLI::App& app);
 Command add_tune(CLI::App& app);
+Command add_convert(CLI::App& app);
 
 /// Result summaries on stdout.
 void print_summary(std::ostream& os, const SimulateSummary& s);

@@ -58,6 +58,22 @@ std::string format_double(double v) {
 CsvReader::CsvReader(std::string path, std::span<const std::string_view> required, bool allow_extra,
                      CsvReaderOptions options)
     : path_(std::move(path)), options_(options) {
+  open();
+  read_header(required, allow_extra);
+}
+
+CsvReader::CsvReader(std::string path, const CsvLayout& layout, CsvReaderOptions options)
+    : path_(std::move(path)), options_(options), whitespace_(layout.whitespace) {
+  open();
+  if (layout.header) {
+    read_header({}, /*allow_extra=*/true);
+  } else {
+    if (layout.names.empty()) throw std::logic_error("CsvLayout without a header needs the column names");
+    columns_ = layout.names;
+  }
+}
+
+void CsvReader::open() {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
   if (!(std::isfinite(options_.max_rate_deg_s) && options_.max_rate_deg_s >= 0.0))
@@ -73,7 +89,13 @@ CsvReader::CsvReader(std::string path, std::span<const std::string_view> require
   // a small file gets a small buffer (one byte more than the file: its end is found in one read)
   buffer_size_ = file_size_ > 0 && file_size_ < kBufferBytes ? static_cast<std::size_t>(file_size_) + 1 : kBufferBytes;
   buffer_ = std::make_unique_for_overwrite<char[]>(buffer_size_);
-  read_header(required, allow_extra);
+}
+
+void CsvReader::set_time_column(std::size_t column, double scale_s, double offset_s) {
+  if (column >= columns_.size()) throw std::logic_error(path_ + ": time column beyond the columns");
+  time_column_ = column;
+  time_scale_ = scale_s;
+  time_offset_ = offset_s;
 }
 
 void CsvReader::fail(std::string_view reason) const { fail_at(line_, reason); }
@@ -82,27 +104,38 @@ void CsvReader::fail_at(std::size_t line, std::string_view reason) const {
   throw LogError(path_ + ":" + std::to_string(line) + ": " + std::string(reason));
 }
 
-bool CsvReader::read_line(std::string& out) {
-  out.clear();
+bool CsvReader::read_line(std::string_view& out) {
   bool line_end = false;
+  bool copied = false;  // the line spans buffer fills: it is gathered in text_
+  std::size_t length = 0;
+  const char* first = nullptr;
   while (!line_end && (buffer_pos_ < buffer_end_ || fill_buffer())) {
     const char* begin = buffer_.get() + buffer_pos_;
     const std::size_t available = buffer_end_ - buffer_pos_;
     const auto* newline = static_cast<const char*>(std::memchr(begin, '\n', available));
     const std::size_t n = newline != nullptr ? static_cast<std::size_t>(newline - begin) : available;
-    if (n > kMaxCsvLineBytes - out.size())
+    if (n > kMaxCsvLineBytes - length)
       fail_at(line_ + 1, "line longer than " + std::to_string(kMaxCsvLineBytes) + " bytes (not a rins CSV log?)");
-    out.append(begin, n);
+    if (newline != nullptr && !copied) {
+      first = begin;  // the whole line is in the buffer: no copy
+    } else {
+      if (!copied) text_.clear();
+      copied = true;
+      text_.append(begin, n);
+    }
+    length += n;
     buffer_pos_ += n;
     if (newline != nullptr) {
       ++buffer_pos_;
       line_end = true;
     }
   }
-  if (!line_end && out.empty()) return false;
+  if (!line_end && length == 0) return false;
+  if (copied) first = text_.data();
   ++line_;
-  bytes_read_ += out.size() + (line_end ? 1 : 0);
-  if (!out.empty() && out.back() == '\r') out.pop_back();
+  bytes_read_ += length + (line_end ? 1 : 0);
+  if (length > 0 && first[length - 1] == '\r') --length;
+  out = std::string_view(first, length);
   return true;
 }
 
@@ -122,9 +155,9 @@ bool CsvReader::fill_buffer() {
 }
 
 void CsvReader::read_header(std::span<const std::string_view> required, bool allow_extra) {
-  const std::string expected = joined(required);
-  if (!read_line(text_)) fail_at(1, "empty file, expected the header " + expected);
-  std::string_view header = text_;
+  const std::string expected = required.empty() ? std::string("a header line of column names") : joined(required);
+  std::string_view header;
+  if (!read_line(header)) fail_at(1, "empty file, expected the header " + expected);
   if (header.starts_with("\xEF\xBB\xBF")) header.remove_prefix(3);  // UTF-8 byte order mark
   if (trim(header).empty()) fail("empty header line, expected " + expected);
   for_each_field(header, [&](std::size_t, std::string_view name) { columns_.emplace_back(name); });
@@ -148,9 +181,10 @@ void CsvReader::read_header(std::span<const std::string_view> required, bool all
 }
 
 bool CsvReader::next(std::vector<double>& values) {
+  std::string_view text;
   for (;;) {
-    if (!read_line(text_)) return false;  // blank lines at the end are fine
-    if (trim(text_).empty()) {
+    if (!read_line(text)) return false;  // blank lines at the end are fine
+    if (trim(text).empty() || (whitespace_ && text.find_first_not_of(" \t,") == std::string_view::npos)) {
       if (blank_line_ == 0) blank_line_ = line_;
       continue;
     }
@@ -158,9 +192,50 @@ bool CsvReader::next(std::vector<double>& values) {
       fail_at(blank_line_, "blank line between rows (data follows on line " + std::to_string(line_) + ")");
     break;
   }
-  parse_row(text_, values);
-  check_time(values[0]);
+  values.resize(columns_.size());
+  // the fast path parses a well-formed row in one pass; any anomaly is left to the careful
+  // parsers, which give the reason
+  if (!parse_fast(text, values.data())) {
+    if (whitespace_)
+      parse_row_whitespace(text, values);
+    else
+      parse_row(text, values);
+  }
+  const double t = values[time_column_] * time_scale_ + time_offset_;
+  time_.check(t, columns_[time_column_], options_.max_interval_ratio, [&](const std::string& why) { fail(why); });
   return true;
+}
+
+bool CsvReader::parse_fast(std::string_view text, double* values) const {
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  const std::size_t n = columns_.size();
+  const auto blank = [](char c) { return c == ' ' || c == '\t'; };
+  const auto separator = [&](char c) { return blank(c) || (whitespace_ && c == ','); };
+  if (whitespace_)
+    while (p != end && separator(*p)) ++p;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!whitespace_)
+      while (p != end && blank(*p)) ++p;
+    if (p == end) return false;
+    if (*p == '+' && end - p > 1 && p[1] != '-' && p[1] != '+') ++p;
+    double v = 0.0;
+    const auto r = std::from_chars(p, end, v);
+    if (r.ec != std::errc() || !std::isfinite(v)) return false;
+    values[i] = v;
+    p = r.ptr;
+    if (whitespace_) {
+      if (p != end && !separator(*p)) return false;
+      while (p != end && separator(*p)) ++p;
+    } else {
+      while (p != end && blank(*p)) ++p;
+      if (i + 1 < n) {
+        if (p == end || *p != ',') return false;
+        ++p;
+      }
+    }
+  }
+  return p == end;
 }
 
 void CsvReader::parse_row(std::string_view text, std::vector<double>& values) const {
@@ -169,40 +244,59 @@ void CsvReader::parse_row(std::string_view text, std::vector<double>& values) co
     fail("expected " + std::to_string(columns_.size()) + " fields (one per header column), found " +
          std::to_string(n_fields));
   values.resize(columns_.size());
-  for_each_field(text, [&](std::size_t i, std::string_view field) {
-    const auto bad = [&](const std::string& why) { fail("column '" + columns_[i] + "': " + why); };
-    if (field.empty()) bad("empty field");
-    const char* first = field.data();
-    const char* last = field.data() + field.size();
-    if (*first == '+' && field.size() > 1 && first[1] != '-' && first[1] != '+') ++first;
-    double v = 0.0;
-    const auto r = std::from_chars(first, last, v);
-    if (r.ec == std::errc::invalid_argument) bad("not a number: '" + std::string(field) + "'");
-    if (r.ec == std::errc::result_out_of_range) bad("number out of the range of double: '" + std::string(field) + "'");
-    if (r.ptr != last) bad("not a number: '" + std::string(field) + "' (characters after the number)");
-    if (std::isnan(v)) bad("NaN is not allowed");
-    if (std::isinf(v)) bad("infinite value is not allowed");
-    values[i] = v;
-  });
+  for_each_field(text, [&](std::size_t i, std::string_view field) { values[i] = parse_field(field, i); });
 }
 
-void CsvReader::check_time(double t) {
-  const std::string& name = columns_[0];
-  if (rows_ > 0) {
-    const double dt = t - t_prev_;
-    if (dt < 0.0)
-      fail("time goes backwards: " + name + " = " + format_double(t) + " s after " + format_double(t_prev_) + " s");
-    if (dt == 0.0) fail("time repeated: " + name + " = " + format_double(t) + " s as on the previous row");
-    if (rows_ == 1) {
-      nominal_dt_ = dt;
-    } else if (options_.max_interval_ratio > 0.0 && dt > options_.max_interval_ratio * nominal_dt_) {
-      fail("time jump: interval " + format_double(dt) + " s after " + name + " = " + format_double(t_prev_) + " s is " +
-           format_double(dt / nominal_dt_) + " times the nominal interval " + format_double(nominal_dt_) +
-           " s (limit " + format_double(options_.max_interval_ratio) + ")");
+void CsvReader::parse_row_whitespace(std::string_view text, std::vector<double>& values) const {
+  std::vector<std::string_view> fields;
+  const auto separator = [](char c) { return c == ' ' || c == '\t' || c == ','; };
+  for (std::size_t i = 0; i < text.size();) {
+    if (separator(text[i])) {
+      ++i;
+      continue;
     }
+    std::size_t j = i;
+    while (j < text.size() && !separator(text[j])) ++j;
+    fields.push_back(text.substr(i, j - i));
+    i = j;
   }
-  t_prev_ = t;
-  ++rows_;
+  if (fields.size() != columns_.size())
+    fail("expected " + std::to_string(columns_.size()) + " fields (" + joined_names() + "), found " +
+         std::to_string(fields.size()));
+  values.resize(columns_.size());
+  for (std::size_t i = 0; i < fields.size(); ++i) values[i] = parse_field(fields[i], i);
+}
+
+std::string CsvReader::joined_names() const {
+  std::string s;
+  for (const auto& c : columns_) s += (s.empty() ? "" : " ") + c;
+  return s;
+}
+
+double CsvReader::parse_field(std::string_view field, std::size_t i) const {
+  const auto bad = [&](const std::string& why) { fail("column '" + columns_[i] + "': " + why); };
+  if (field.empty()) bad("empty field");
+  const char* first = field.data();
+  const char* last = field.data() + field.size();
+  if (*first == '+' && field.size() > 1 && first[1] != '-' && first[1] != '+') ++first;
+  double v = 0.0;
+  const auto r = std::from_chars(first, last, v);
+  if (r.ec == std::errc::invalid_argument) bad("not a number: '" + std::string(field) + "'");
+  if (r.ec == std::errc::result_out_of_range) bad("number out of the range of double: '" + std::string(field) + "'");
+  if (r.ptr != last) bad("not a number: '" + std::string(field) + "' (characters after the number)");
+  if (std::isnan(v)) bad("NaN is not allowed");
+  if (std::isinf(v)) bad("infinite value is not allowed");
+  return v;
+}
+
+std::string TimeCheck::problem(double t, const std::string& name, double max_interval_ratio) const {
+  const double dt = t - t_prev_;
+  if (dt < 0.0)
+    return "time goes backwards: " + name + " = " + format_double(t) + " s after " + format_double(t_prev_) + " s";
+  if (dt == 0.0) return "time repeated: " + name + " = " + format_double(t) + " s as on the previous row";
+  return "time jump: interval " + format_double(dt) + " s after " + name + " = " + format_double(t_prev_) + " s is " +
+         format_double(dt / nominal_dt_) + " times the nominal interval " + format_double(nominal_dt_) +
+         " s (limit " + format_double(max_interval_ratio) + ")";
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -59,6 +59,43 @@ struct CsvReaderOptions {
   double max_specific_force_g = 50.0;
 };
 
+/// The strictly increasing time of a log, checked row by row (CsvReaderOptions::max_interval_ratio):
+/// backwards, repeated and jumping times are refused through `fail` with the messages of
+/// CsvReader. `name` names the time column; times are in s.
+class TimeCheck {
+ public:
+  template <class Fail>
+  void check(double t, const std::string& name, double max_interval_ratio, Fail&& fail) {
+    if (rows_ > 0) {
+      const double dt = t - t_prev_;
+      if (dt <= 0.0 || (rows_ > 1 && max_interval_ratio > 0.0 && dt > max_interval_ratio * nominal_dt_))
+        fail(problem(t, name, max_interval_ratio));
+      if (rows_ == 1) nominal_dt_ = dt;
+    }
+    t_prev_ = t;
+    ++rows_;
+  }
+  /// The message for a time `t` that failed the check.
+  std::string problem(double t, const std::string& name, double max_interval_ratio) const;
+  double nominal_dt() const { return nominal_dt_; }
+
+ private:
+  std::size_t rows_ = 0;
+  double t_prev_ = 0.0;
+  double nominal_dt_ = 0.0;
+};
+
+/// How a text log lays out its fields, beyond the default (a header line, comma-separated fields,
+/// time in s in column 0).
+struct CsvLayout {
+  /// false: no header line; `names` name the columns (one per field of every row), line 1 is data.
+  bool header = true;
+  std::vector<std::string> names;
+  /// true: fields are separated by any run of spaces, tabs and commas (leading and trailing ones
+  /// ignored), as KF-GINS and PSINS text files are; false: by single commas.
+  bool whitespace = false;
+};
+
 /// Streaming reader of a numeric CSV file. Checks, for every file:
 /// - header: the `required` columns first, in this order, then (if `allow_extra`) further
 ///   uniquely named columns;
@@ -68,12 +105,20 @@ struct CsvReaderOptions {
 /// - no blank line between rows (blank lines at the end of the file are allowed);
 /// - no line longer than kMaxCsvLineBytes.
 /// Lines end in LF or CRLF (the last one may have no line end); a UTF-8 byte order mark before
-/// the header is skipped. The file is read in chunks of a buffer of at most 1 MiB.
+/// the header is skipped. The file is read in chunks of a buffer of at most 1 MiB; a row is
+/// parsed in place in that buffer (std::from_chars, no allocation per row). A CsvLayout gives
+/// headerless and whitespace-separated files (the same checks, the same messages).
 class CsvReader {
  public:
   /// Opens the file and reads the header. Throws LogError.
   CsvReader(std::string path, std::span<const std::string_view> required, bool allow_extra,
             CsvReaderOptions options = {});
+  /// A file laid out as `layout` says (with a header: no required column, any names). Throws LogError.
+  CsvReader(std::string path, const CsvLayout& layout, CsvReaderOptions options = {});
+
+  /// The time checks use column `column` (default 0), converted to s as raw * scale + offset.
+  /// Call before the first next().
+  void set_time_column(std::size_t column, double scale_s = 1.0, double offset_s = 0.0);
 
   /// Reads the next row into `values` (one per column). Returns false at the end of the file.
   /// Throws LogError.
@@ -94,11 +139,15 @@ class CsvReader {
   [[noreturn]] void fail_at(std::size_t line, std::string_view reason) const;
 
  private:
-  bool read_line(std::string& out);
+  void open();
+  bool read_line(std::string_view& out);
   bool fill_buffer();
   void read_header(std::span<const std::string_view> required, bool allow_extra);
+  bool parse_fast(std::string_view text, double* values) const;
   void parse_row(std::string_view text, std::vector<double>& values) const;
-  void check_time(double t);
+  void parse_row_whitespace(std::string_view text, std::vector<double>& values) const;
+  double parse_field(std::string_view field, std::size_t column) const;
+  std::string joined_names() const;
 
   std::string path_;
   CsvReaderOptions options_;
@@ -114,11 +163,12 @@ class CsvReader {
   std::size_t num_required_ = 0;
   std::size_t line_ = 0;
   std::size_t blank_line_ = 0;  // first blank line not yet followed by data (0 = none)
-  std::string text_;
+  std::string text_;             // a line that spans two buffer fills
   std::uint64_t bytes_read_ = 0, file_size_ = 0;
-  std::size_t rows_ = 0;
-  double t_prev_ = 0.0;
-  double nominal_dt_ = 0.0;
+  bool whitespace_ = false;
+  std::size_t time_column_ = 0;
+  double time_scale_ = 1.0, time_offset_ = 0.0;
+  TimeCheck time_;
 };
 
 /// One cell of a row of CsvWriter::write_cells: a number, a text (in double quotes, quotes

@@ -25,13 +25,16 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "config/scenario.hpp"
 #include "models/geodesy.hpp"
 #include "models/simulator.hpp"
 #include "nav/strapdown.hpp"
+#include "tools/bin_log.hpp"
 #include "tools/csv.hpp"
 
 namespace rins::tools {
@@ -41,23 +44,75 @@ std::span<const std::string_view> nav_columns(bool with_errors);
 
 // ---- IMU log --------------------------------------------------------------------------------
 
+/// The formats of an IMU log (`--log-format`; tools/README.md):
+/// - RinsCsv: the CSV above;
+/// - RinsBin: the binary log of tools/bin_log.hpp, the same columns;
+/// - KfGins: KF-GINS IMU text, 7 fields a row (GPS seconds of week, Δθ x y z rad, Δv x y z m/s,
+///   FRD axes), a fixed IMU; s = (y, x, −z) of FRD: s right-forward-up (docs/DESIGN.md §1);
+/// - Psins: PSINS `[wm vm t]` text rows (wm rad, vm m/s, t s; right-forward-up axes = s), a fixed IMU;
+/// - CsvMap: a CSV with a header, read as the scenario's `log:` section says (config::LogMapping).
+/// Text formats other than rins-csv separate fields by runs of spaces, tabs or commas.
+enum class LogFormat { RinsCsv, RinsBin, KfGins, Psins, CsvMap };
+
+/// "rins-csv", "rins-bin", "kf-gins", "psins", "csv-map".
+std::string_view log_format_name(LogFormat f);
+std::span<const std::string_view> log_format_names();
+/// Throws InputError naming the allowed names.
+LogFormat parse_log_format(std::string_view name);
+
+struct LogFormatSpec {
+  LogFormat format = LogFormat::RinsCsv;
+  config::LogMapping map;  ///< CsvMap: the columns and units (the scenario's `log:` section)
+};
+
 class ImuLogReader {
  public:
   explicit ImuLogReader(const std::string& path, CsvReaderOptions options = {});
-  /// Next sample; false at the end of the file. Throws LogError, also for a physically
-  /// implausible sample (CsvReaderOptions::max_rate_deg_s, max_specific_force_g), naming the
-  /// file, the line, the column and the value.
+  ImuLogReader(const std::string& path, const LogFormatSpec& format, CsvReaderOptions options = {});
+  /// Next sample, in SI units and the s frame; false at the end of the file. Throws LogError,
+  /// also for a physically implausible sample (CsvReaderOptions::max_rate_deg_s,
+  /// max_specific_force_g), naming the file, the line (or byte offset), the column and the value.
+  /// Rates (csv-map `kind: rates`) become increments over (t_prev, t]; the first row's are 0.
   bool next(models::ImuSample& sample);
 
-  /// Names of the extra columns and their values in the row last read.
-  std::span<const std::string> extra_columns() const;
-  std::span<const double> extra_values() const;
-  const CsvReader& csv() const { return csv_; }
+  /// Names of the extra columns (rins-csv, rins-bin: those after the nine; csv-map: those the
+  /// mapping does not use) and their values in the row last read.
+  std::span<const std::string> extra_columns() const { return extra_names_; }
+  std::span<const double> extra_values() const { return extra_values_; }
+  /// The text reader (every format but rins-bin; std::logic_error for rins-bin).
+  const CsvReader& csv() const;
+  LogFormat format() const { return format_; }
+  const std::string& path() const;
+  /// "<file>:<line>" of the row last read (text), "<file>:offset <byte>" (rins-bin).
+  std::string location() const;
+  /// Throws LogError for the row last read (its line or offset).
+  [[noreturn]] void fail(const std::string& reason) const;
+  std::uint64_t bytes_read() const;
+  std::uint64_t file_size() const;
 
  private:
+  void open_text(const std::string& path, const LogFormatSpec& spec, CsvReaderOptions options);
   void check_plausible(const models::ImuSample& sample) const;
-  CsvReader csv_;
+  const CsvReaderOptions& options() const;
+
+  LogFormat format_ = LogFormat::RinsCsv;
+  std::unique_ptr<CsvReader> csv_;
+  std::unique_ptr<BinLogReader> bin_;
   std::vector<double> row_;
+  // the mapping of a row to a sample: s_i = sign_i · scale · row[index_i] (· dt for rates)
+  std::size_t time_index_ = 0;
+  double time_scale_ = 1.0, time_offset_ = 0.0;
+  std::size_t gyro_index_[3] = {1, 2, 3}, accel_index_[3] = {4, 5, 6};
+  double axis_sign_[3] = {1.0, 1.0, 1.0};
+  double gyro_scale_ = 1.0, accel_scale_ = 1.0;
+  bool rates_ = false;
+  int enc_index_[2] = {7, 8};  // -1: none (0 rad)
+  double enc_sign_[2] = {1.0, 1.0};
+  double enc_scale_ = 1.0;
+  std::string names_[9];  // the source column behind t, dtheta_x..z, dvel_x..z, enc_x, enc_z
+  std::vector<std::size_t> extra_index_;
+  std::vector<std::string> extra_names_;
+  std::vector<double> extra_values_;
   std::size_t rows_ = 0;
   double t_prev_ = 0.0, enc_x_prev_ = 0.0, enc_z_prev_ = 0.0;
 };
@@ -78,7 +133,41 @@ class ImuLogWriter {
   std::vector<double> row_;
 };
 
+/// Writes an IMU log in any format but csv-map (`rins convert`): rins-csv and rins-bin with the
+/// extra columns; kf-gins and psins (text, shortest round-trip decimals, space-separated) only
+/// for a fixed IMU: a sample with an encoder angle other than 0 is refused (InputError).
+class AnyImuLogWriter {
+ public:
+  AnyImuLogWriter(const std::string& path, LogFormat format, double rate_hz,
+                  std::span<const std::string> extra_columns = {});
+  void write(const models::ImuSample& sample, std::span<const double> extra = {});
+  void close();
+
+ private:
+  LogFormat format_;
+  std::string path_;
+  std::optional<ImuLogWriter> csv_;
+  std::optional<BinLogWriter> bin_;
+  std::FILE* text_ = nullptr;
+  std::vector<char> text_buffer_;
+  std::vector<double> row_;
+  std::size_t extras_ = 0;
+  std::uint64_t rows_ = 0;
+};
+
 void write_imu_log(const std::string& path, std::span<const models::ImuSample> samples);
+
+struct ConvertSummary {
+  std::uint64_t rows = 0;   ///< t0 included
+  double rate_hz = 0.0;     ///< 1 / the first interval (written into a rins-bin header)
+  std::size_t extra_columns = 0;
+};
+/// Reads the log `in` (its format `spec`, checks `options`) and writes it to `out` in `out_format`
+/// (through `out`.tmp, renamed when complete: a failed conversion leaves no `out`). Values are
+/// carried bit for bit (text: shortest round-trip decimals). Throws LogError for bad input,
+/// InputError for a log the output format cannot hold.
+ConvertSummary convert_log(const std::string& in, const LogFormatSpec& spec, CsvReaderOptions options,
+                           const std::string& out, LogFormat out_format);
 
 // ---- truth ----------------------------------------------------------------------------------
 

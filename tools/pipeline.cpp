@@ -82,7 +82,7 @@ nav::NavState initial_nav_state(const config::Scenario& scenario, const models::
 struct SampleStream::Files {
   ImuLogReader log;
   std::optional<TruthReader> truth;
-  std::string location() const { return shown_path(log.csv().path()) + ":" + std::to_string(log.csv().line()); }
+  std::string location() const { return log.location(); }
 };
 
 SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_truth()) {
@@ -93,9 +93,9 @@ SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_t
     count_ = 1;
     return;
   }
-  files_ = std::make_unique<Files>(Files{ImuLogReader(source.log_path, source.reader), std::nullopt});
+  files_ = std::make_unique<Files>(Files{ImuLogReader(source.log_path, source.log_format, source.reader), std::nullopt});
   if (has_truth_) files_->truth.emplace(source.truth_path, source.reader);
-  if (!next()) files_->log.csv().fail("no data rows (the first row is the initial epoch t0)");
+  if (!next()) files_->log.fail("no data rows (the first row is the initial epoch t0)");
 }
 
 SampleStream::~SampleStream() = default;
@@ -132,14 +132,22 @@ bool SampleStream::next() {
 
 double SampleStream::fraction() const {
   if (sim_) return std::min(1.0, static_cast<double>(count_ - 1) / static_cast<double>(sim_->num_samples()));
-  const CsvReader& csv = files_->log.csv();
-  return csv.file_size() > 0 ? std::min(1.0, static_cast<double>(csv.bytes_read()) / static_cast<double>(csv.file_size()))
+  const ImuLogReader& log = files_->log;
+  return log.file_size() > 0 ? std::min(1.0, static_cast<double>(log.bytes_read()) / static_cast<double>(log.file_size()))
                              : 0.0;
 }
 
 void SampleStream::fail(const std::string& reason) const {
-  if (files_) files_->log.csv().fail(reason);
+  if (files_) files_->log.fail(reason);
   throw std::runtime_error("simulation, t = " + format_double(sample_.t) + " s: " + reason);
+}
+
+std::span<const std::string> SampleStream::extra_columns() const {
+  return files_ ? files_->log.extra_columns() : std::span<const std::string>();
+}
+
+std::span<const double> SampleStream::extra_values() const {
+  return files_ ? files_->log.extra_values() : std::span<const double>();
 }
 
 std::string SampleStream::where() const { return files_ ? files_->location() : "the simulation"; }
@@ -202,6 +210,8 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
   source.log_path = in.log_path;
   source.truth_path = in.truth_path;
   source.reader = in.reader;
+  source.log_format = in.log_format;
+  source.log_format.map = scenario.log;
   NavigateSummary out = navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
   out.resolved_path = write_resolved_beside(scenario, folder);
   return out;

@@ -15,6 +15,7 @@
 #include "models/simulator.hpp"
 #include "nav/strapdown.hpp"
 #include "tools/csv.hpp"
+#include "tools/log_io.hpp"
 #include "tools/output_folder.hpp"
 
 namespace rins::tools {
@@ -51,6 +52,7 @@ struct SampleSource {
   std::string log_path;                ///< empty: simulate `simulation`
   std::string truth_path;              ///< with a log; empty: no truth
   CsvReaderOptions reader;
+  LogFormatSpec log_format;            ///< the log's format (--log-format; csv-map: the scenario's log:)
   models::SimulatorConfig simulation;  ///< without a log
 
   bool simulated() const { return log_path.empty(); }
@@ -84,6 +86,9 @@ class SampleStream {
   const models::TruthState* truth() const { return has_truth_ ? &truth_ : nullptr; }
   /// Samples read, t0 included.
   std::size_t count() const { return count_; }
+  /// The log's extra columns (temp_c, ...) and their values at sample(); none when simulated.
+  std::span<const std::string> extra_columns() const;
+  std::span<const double> extra_values() const;
   /// Fraction of the run read, for progress.
   double fraction() const;
   /// Throws for the current sample: LogError at its log line, or (simulated) std::runtime_error.
@@ -118,6 +123,7 @@ struct NavigateInputs {
   std::string truth_path;  ///< empty: no truth, no errors
   std::filesystem::path out_dir;
   CsvReaderOptions reader;
+  LogFormatSpec log_format;  ///< csv-map: the scenario's log: section is used
 };
 
 struct NavigateSummary {

@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   const std::vector<Command> commands = {add_simulate(app), add_navigate(app), add_run(app),
                                          add_calibrate(app), add_fit(app), add_smooth(app), add_allan(app), add_consistency(app), add_observability(app),
-                                         add_tune(app)};
+                                         add_tune(app), add_convert(app)};
   app.footer(exit_status_table() + "Run 'rins <command> --help' for the options of a command.");
   return run_main(app, commands, argc, argv);
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A libFuzzer campaign on the fuzz targets of tests/fuzz:
 #
-#   run_fuzz.sh <build dir> <seconds per target> [target...]     (targets: imu_log truth scenario)
+#   run_fuzz.sh <build dir> <seconds per target> [target...]
+#   (targets: imu_log truth scenario bin_log text_logs; default all)
 #
 # Configures and builds a separate clang tree in <build dir> (-DRINS_FUZZ=ON, every target
 # compiled with -fsanitize=fuzzer-no-link,address,undefined; only the libraries the targets
@@ -14,13 +15,13 @@
 set -euo pipefail
 
 if (($# < 2)); then
-  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 build=$1 seconds=$2
 shift 2
 targets=("$@")
-((${#targets[@]} > 0)) || targets=(imu_log truth scenario)
+((${#targets[@]} > 0)) || targets=(imu_log truth scenario bin_log text_logs)
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 mkdir -p "$build"
 build=$(cd "$build" && pwd)

@@ -1,6 +1,12 @@
 # tests/tools: log I/O unit tests and command-line tests of the `rins` binary.
 rins_add_test(test_log_io test_log_io.cpp)
 rins_add_test(test_input_limits test_input_limits.cpp)
+rins_add_test(test_log_formats test_log_formats.cpp)
+# --log-format and rins convert on the command line: round trip, bad input of every format (exit 2)
+add_test(NAME cli_log_formats
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_log_formats.sh $<TARGET_FILE:rins> ${CMAKE_CURRENT_BINARY_DIR}/cli/log_formats
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_log_formats PROPERTIES TIMEOUT 600)
 
 # rins_cli_test(<name> <exit code> <regex> <args...>): run `rins <args...>`, expect that exit code
 # and output (stdout + stderr) matching the regex.

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# check_log_formats.sh RINS OUT: `rins convert` and --log-format on the command line: a short
+# simulated log converted to rins-bin and back is byte-identical; navigate reads the binary log
+# with the same result; bad input in every new format exits 2 naming file:line or file:offset.
+set -uo pipefail
+rins=$1 out=$2
+rm -rf "$out" && mkdir -p "$out"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+expect() {  # expect CODE REGEX ARGS...
+  local code=$1 regex=$2
+  shift 2
+  local text rc
+  text=$("$rins" "$@" 2>&1)
+  rc=$?
+  [[ $rc -eq $code ]] || fail "rins $* exited $rc, expected $code: $text"
+  grep -Eq -- "$regex" <<<"$text" || fail "rins $*: output does not match /$regex/: $text"
+}
+expect 0 "simulated 200 samples" simulate --duration-s 10 --out "$out/sim"
+expect 0 "converted 201 rows .* from rins-csv to rins-bin" convert --log "$out/sim/imu.csv" --out-format rins-bin --out "$out/imu.rbin"
+expect 0 "converted 201 rows .* from rins-bin to rins-csv" convert --log "$out/imu.rbin" --log-format rins-bin --out-format rins-csv --out "$out/back.csv"
+cmp "$out/sim/imu.csv" "$out/back.csv" || fail "CSV -> rins-bin -> CSV is not byte-identical"
+expect 0 "navigated 201 rows" navigate --log "$out/sim/imu.csv" --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_csv"
+expect 0 "navigated 201 rows" navigate --log "$out/imu.rbin" --log-format rins-bin --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_bin"
+cmp "$out/nav_csv/nav.csv" "$out/nav_bin/nav.csv" || fail "navigate of rins-bin differs from rins-csv"
+# a rotating log cannot become kf-gins (a fixed IMU)
+expect 2 "kf-gins is for a fixed IMU" convert --log "$out/sim/imu.csv" --out-format kf-gins --out "$out/imu.kfgins"
+[[ ! -e $out/imu.kfgins ]] || fail "a failed conversion left its output"
+# bad binary input: magic, version, checksum, truncation
+python3 - "$out" <<'PY'
+import sys
+d = sys.argv[1]
+b = bytearray(open(d + "/imu.rbin", "rb").read())
+h = int.from_bytes(b[12:16], "little")
+def put(name, data): open(d + "/" + name, "wb").write(bytes(data))
+x = bytearray(b); x[0:1] = b"X"; put("magic.rbin", x)
+x = bytearray(b); x[8] = 7; put("version.rbin", x)
+x = bytearray(b); x[h + 4 + 100] ^= 1; put("crc.rbin", x)
+put("cut.rbin", b[: h + 4 + 72 * 10 + 3])
+open(d + "/short.kfgins", "w").write("1.00 0 0 0 0 0 -0.049\n1.005 0 0 0 0 0 -0.049\n1.010 0 0 0 0 -0.049\n")
+open(d + "/bad_log.yaml", "w").write(open(d + "/sim/scenario.resolved.yaml").read().replace("  kind: increments", "  kind: increment"))
+PY
+expect 2 "magic.rbin:offset 0: not a rins-bin log: bad magic" navigate --log "$out/magic.rbin" --log-format rins-bin --out "$out/n1"
+expect 2 "version.rbin:offset 8: format version 7 is not supported" navigate --log "$out/version.rbin" --log-format rins-bin --out "$out/n2"
+expect 2 "crc.rbin:offset [0-9]+: block checksum mismatch" calibrate --log "$out/crc.rbin" --log-format rins-bin --no-smooth --no-fit --out "$out/n3"
+expect 2 "cut.rbin:offset [0-9]+: truncated record" navigate --log "$out/cut.rbin" --log-format rins-bin --out "$out/n4"
+expect 2 "short.kfgins:3: expected 7 fields" navigate --log "$out/short.kfgins" --log-format kf-gins --out "$out/n5"
+expect 2 "bad_log.yaml:[0-9]+: log.kind: must be one of: increments, rates" navigate --log "$out/sim/imu.csv" --log-format csv-map --config "$out/bad_log.yaml" --out "$out/n6"
+expect 2 "--log-format: .*bogus" navigate --log "$out/sim/imu.csv" --log-format bogus --out "$out/n7"
+echo "ok"
