@@ -23,7 +23,8 @@ esac
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(build-essential cmake libeigen3-dev libgeographiclib-dev libsuitesparse-dev libyaml-cpp-dev
-  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy)
+  libcli11-dev libgtest-dev libbenchmark-dev libnlopt-cxx-dev pybind11-dev python3-dev python3-numpy
+  zlib1g-dev)  # zlib: the CRC-32 of the rins-bin log (tools/bin_log.cpp)
 # The test suite's short fuzzing campaign (tests/fuzz, test fuzz_short) needs clang and libFuzzer.
 if [[ $mode == test ]]; then
   packages+=(clang libclang-rt-14-dev)
