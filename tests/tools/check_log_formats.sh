@@ -22,9 +22,6 @@ cmp "$out/sim/imu.csv" "$out/back.csv" || fail "CSV -> rins-bin -> CSV is not by
 expect 0 "navigated 201 rows" navigate --log "$out/sim/imu.csv" --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_csv"
 expect 0 "navigated 201 rows" navigate --log "$out/imu.rbin" --log-format rins-bin --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_bin"
 cmp "$out/nav_csv/nav.csv" "$out/nav_bin/nav.csv" || fail "navigate of rins-bin differs from rins-csv"
-# a rotating log cannot become kf-gins (a fixed IMU)
-expect 2 "kf-gins is for a fixed IMU" convert --log "$out/sim/imu.csv" --out-format kf-gins --out "$out/imu.kfgins"
-[[ ! -e $out/imu.kfgins ]] || fail "a failed conversion left its output"
 # bad binary input: magic, version, checksum, truncation
 python3 - "$out" <<'PY'
 import sys
@@ -37,8 +34,13 @@ x = bytearray(b); x[8] = 7; put("version.rbin", x)
 x = bytearray(b); x[h + 4 + 100] ^= 1; put("crc.rbin", x)
 put("cut.rbin", b[: h + 4 + 72 * 10 + 3])
 open(d + "/short.kfgins", "w").write("1.00 0 0 0 0 0 -0.049\n1.005 0 0 0 0 0 -0.049\n1.010 0 0 0 0 -0.049\n")
+open(d + "/turning.csv", "w").write("t,dtheta_x,dtheta_y,dtheta_z,dvel_x,dvel_y,dvel_z,enc_x,enc_z\n"
+                                   "0,0,0,0,0,0,0.49,0,0\n0.05,0,0,0,0,0,0.49,0,0.01\n")
 open(d + "/bad_log.yaml", "w").write(open(d + "/sim/scenario.resolved.yaml").read().replace("  kind: increments", "  kind: increment"))
 PY
+# a turning IMU cannot become kf-gins (a fixed IMU); a failed conversion leaves no output
+expect 2 "kf-gins is for a fixed IMU: row 2" convert --log "$out/turning.csv" --out-format kf-gins --out "$out/imu.kfgins"
+[[ ! -e $out/imu.kfgins && ! -e $out/imu.kfgins.tmp ]] || fail "a failed conversion left its output"
 expect 2 "magic.rbin:offset 0: not a rins-bin log: bad magic" navigate --log "$out/magic.rbin" --log-format rins-bin --out "$out/n1"
 expect 2 "version.rbin:offset 8: format version 7 is not supported" navigate --log "$out/version.rbin" --log-format rins-bin --out "$out/n2"
 expect 2 "crc.rbin:offset [0-9]+: block checksum mismatch" calibrate --log "$out/crc.rbin" --log-format rins-bin --no-smooth --no-fit --out "$out/n3"
