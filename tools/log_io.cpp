@@ -59,6 +59,15 @@ void put3(double* row, const Eigen::Vector3d& v) {
   row[2] = v.z();
 }
 
+/// Writes t, dtheta, dvel, enc_x, enc_z (the 9 leading columns of an IMU log) to `row`.
+void put_imu(double* row, const models::ImuSample& s) {
+  row[0] = s.t;
+  row[1] = s.dtheta.x(), row[2] = s.dtheta.y(), row[3] = s.dtheta.z();
+  row[4] = s.dvel.x(), row[5] = s.dvel.y(), row[6] = s.dvel.z();
+  row[7] = s.enc_x;
+  row[8] = s.enc_z;
+}
+
 /// An error vector, scaled; + 0.0 turns −0 into 0 (no "-0" in the files).
 void put_error(double* row, const Eigen::Vector3d& e, double scale = 1.0) {
   for (int i = 0; i < 3; ++i) row[i] = e[i] * scale + 0.0;
@@ -301,11 +310,7 @@ void ImuLogWriter::write(const models::ImuSample& s, std::span<const double> ext
   if (extra.size() != row_.size() - kImuColumns.size())
     throw std::logic_error(csv_.path() + ": " + std::to_string(extra.size()) + " extra values for " +
                            std::to_string(row_.size() - kImuColumns.size()) + " extra columns");
-  row_[0] = s.t;
-  put3(&row_[1], s.dtheta);
-  put3(&row_[4], s.dvel);
-  row_[7] = s.enc_x;
-  row_[8] = s.enc_z;
+  put_imu(row_.data(), s);
   std::copy(extra.begin(), extra.end(), row_.begin() + kImuColumns.size());
   csv_.write_row(row_);
 }
@@ -346,11 +351,7 @@ void AnyImuLogWriter::write(const models::ImuSample& s, std::span<const double> 
   ++rows_;
   if (csv_) return csv_->write(s, extra);
   if (bin_) {
-    row_[0] = s.t;
-    put3(&row_[1], s.dtheta);
-    put3(&row_[4], s.dvel);
-    row_[7] = s.enc_x;
-    row_[8] = s.enc_z;
+    put_imu(row_.data(), s);
     std::copy(extra.begin(), extra.end(), row_.begin() + kImuColumns.size());
     return bin_->write(row_);
   }

@@ -9,13 +9,11 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "fuzz_check.hpp"
 #include "fuzz_input_file.hpp"
+#include "fuzz_log_reader.hpp"
 #include "tools/log_io.hpp"
 
 namespace {
-
-using rins::fuzz::check;
 
 rins::tools::LogFormatSpec mapped() {
   rins::tools::LogFormatSpec spec;
@@ -38,18 +36,7 @@ rins::tools::LogFormatSpec mapped() {
 void read_log(const std::string& path, const rins::tools::LogFormatSpec& spec, rins::tools::CsvReaderOptions options) {
   try {
     rins::tools::ImuLogReader reader(path, spec, options);
-    rins::models::ImuSample s;
-    double t_prev = 0.0;
-    for (std::size_t n = 0; reader.next(s); ++n) {
-      check(std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() && std::isfinite(s.enc_x) &&
-                std::isfinite(s.enc_z),
-            "a sample with a value that is not finite");
-      check(n == 0 || s.t > t_prev, "time not strictly increasing");
-      for (const double v : reader.extra_values()) check(std::isfinite(v), "an extra value that is not finite");
-      check(reader.extra_values().size() == reader.extra_columns().size(), "extra values and columns differ");
-      t_prev = s.t;
-    }
-    check(reader.bytes_read() == reader.file_size(), "the reader ended before the end of the file");
+    rins::fuzz::read_whole_log(reader);
   } catch (const rins::tools::LogError&) {
     // bad input, reported with file:line
   }

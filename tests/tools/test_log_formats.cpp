@@ -67,6 +67,18 @@ fs::path simulated_log(const config::Scenario& s, const fs::path& dir, bool with
   return dir / "imu_temp.csv";
 }
 
+/// rins calibrate --no-smooth --no-fit of a log.
+tools::CalibrateSummary calibrate_log(const config::Scenario& s, const fs::path& log, const LogFormatSpec& format,
+                                      const fs::path& out) {
+  tools::CalibrateInputs in;
+  in.source.log_path = log.string();
+  in.source.log_format = format;
+  in.out_dir = out;
+  in.smooth = false;
+  in.fit = false;
+  return tools::calibrate(s, in);
+}
+
 std::string error_of(const std::function<void()>& f) {
   try {
     f();
@@ -112,17 +124,8 @@ TEST(LogFormats, RinsBinGivesTheSameCalibrationToTheLastDigit) {
   const config::Scenario s = scenario(120.0);
   const fs::path csv = simulated_log(s, dir);
   tools::convert_log(csv.string(), {}, {}, (dir / "imu.rbin").string(), LogFormat::RinsBin);
-  const auto run = [&](const fs::path& log, LogFormat format, const std::string& name) {
-    tools::CalibrateInputs in;
-    in.source.log_path = log.string();
-    in.source.log_format.format = format;
-    in.out_dir = dir / name;
-    in.smooth = false;
-    in.fit = false;
-    return tools::calibrate(s, in);
-  };
-  const auto a = run(csv, LogFormat::RinsCsv, "csv");
-  const auto b = run(dir / "imu.rbin", LogFormat::RinsBin, "bin");
+  const auto a = calibrate_log(s, csv, {LogFormat::RinsCsv, {}}, dir / "csv");
+  const auto b = calibrate_log(s, dir / "imu.rbin", {LogFormat::RinsBin, {}}, dir / "bin");
   EXPECT_EQ(a.samples, 2400u);
   EXPECT_EQ(a.samples, b.samples);
   EXPECT_EQ(a.estimate.sigma, b.estimate.sigma);
@@ -276,24 +279,16 @@ TEST(LogFormats, CsvMapInDegPerSecondMgMillisecondsAndFlippedAxesGivesTheSameEst
     }
     EXPECT_FALSE(b.next(y));
   }
-  const auto run = [&](const fs::path& log, LogFormat format, const std::string& name) {
-    tools::CalibrateInputs in;
-    in.source.log_path = log.string();
-    in.source.log_format = LogFormatSpec{format, mapped.log};
-    in.out_dir = dir / name;
-    in.smooth = false;
-    in.fit = false;
-    return tools::calibrate(s, in);
-  };
-  const auto a = run(csv, LogFormat::RinsCsv, "csv");
-  const auto b = run(dir / "foreign.csv", LogFormat::CsvMap, "mapped");
+  const auto a = calibrate_log(s, csv, {LogFormat::RinsCsv, {}}, dir / "csv");
+  const auto b = calibrate_log(s, dir / "foreign.csv", {LogFormat::CsvMap, mapped.log}, dir / "mapped");
   ASSERT_EQ(a.table.size(), b.table.size());
-  // inputs equal to ~1e-15 relative (decimal ms, deg and mg round trips); the filter is a smooth
-  // map of its inputs, so each estimate agrees to a tiny fraction of its σ
+  // the inputs differ by the rounding bounds above (at most ~1e-11 relative, in dt); the filter is a
+  // smooth map of its inputs, so each estimate moves by a like fraction of its σ: 1e-9 σ leaves a
+  // margin of ~40 over the measured 2.4e-11 σ (docs/VALIDATION.md)
   double worst = 0.0;
   for (std::size_t i = 0; i < a.table.size(); ++i) {
     worst = std::max(worst, std::abs(b.table[i].estimate - a.table[i].estimate) / a.table[i].sigma);
-    EXPECT_NEAR(b.table[i].estimate, a.table[i].estimate, 1e-6 * a.table[i].sigma) << a.table[i].name;
+    EXPECT_NEAR(b.table[i].estimate, a.table[i].estimate, 1e-9 * a.table[i].sigma) << a.table[i].name;
     EXPECT_NEAR(b.table[i].sigma, a.table[i].sigma, 1e-9 * a.table[i].sigma) << a.table[i].name;
   }
   std::printf("csv-map against rins-csv: largest |estimate difference| / sigma = %.3g\n", worst);
