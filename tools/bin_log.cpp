@@ -165,7 +165,7 @@ void BinLogReader::read_header(std::span<const std::string_view> required) {
                                      std::string(required[i]) + "' (the columns must start with " + joined(required) + ")");
   record_bytes_ = 8 * columns_.size();
   record_.resize(columns_.size());
-  record_offset_ = 0;
+  record_offset_ = consumed_;  // before the first record: where the records begin
 }
 
 bool BinLogReader::load_block() {
