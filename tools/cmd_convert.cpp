@@ -44,6 +44,11 @@ Command add_convert(CLI::App& app) {
             std::error_code ec;
             if (std::filesystem::equivalent(source.log_path, opt->out, ec))
               throw InputError("convert: --out " + opt->out + " is the log itself");
+            namespace fs = std::filesystem;
+            const fs::path parent = fs::path(opt->out).parent_path();
+            if (fs::is_directory(opt->out, ec)) throw InputError("convert: --out " + opt->out + " is a directory");
+            if (!parent.empty() && !fs::is_directory(parent, ec))
+              throw InputError("convert: --out " + opt->out + ": the folder " + parent.string() + " does not exist");
             const LogFormat out_format = parse_log_format(opt->out_format);
             const ConvertSummary s = convert_log(source.log_path, source.log_format, source.reader, opt->out, out_format);
             std::ostringstream text;

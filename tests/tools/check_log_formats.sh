@@ -41,6 +41,8 @@ PY
 # a turning IMU cannot become kf-gins (a fixed IMU); a failed conversion leaves no output
 expect 2 "kf-gins is for a fixed IMU: row 2" convert --log "$out/turning.csv" --out-format kf-gins --out "$out/imu.kfgins"
 [[ ! -e $out/imu.kfgins && ! -e $out/imu.kfgins.tmp ]] || fail "a failed conversion left its output"
+expect 2 "is a directory" convert --log "$out/sim/imu.csv" --out "$out/sim"
+expect 2 "does not exist" convert --log "$out/sim/imu.csv" --out "$out/no/such/x.rbin"
 expect 2 "magic.rbin:offset 0: not a rins-bin log: bad magic" navigate --log "$out/magic.rbin" --log-format rins-bin --out "$out/n1"
 expect 2 "version.rbin:offset 8: format version 7 is not supported" navigate --log "$out/version.rbin" --log-format rins-bin --out "$out/n2"
 expect 2 "crc.rbin:offset [0-9]+: block checksum mismatch" calibrate --log "$out/crc.rbin" --log-format rins-bin --no-smooth --no-fit --out "$out/n3"
