@@ -195,10 +195,13 @@ bool BinLogReader::load_block() {
     fail_at(block_offset_, "block of " + std::to_string(count) + " records, more than the header's " +
                                std::to_string(block_records_));
   const std::size_t n = count * record_bytes_ + 4;
+  const auto truncated = [&](std::uint64_t at) {
+    fail_at(at, "truncated record: the block at offset " + std::to_string(block_offset_) + " declares " +
+                    std::to_string(count) + " records and the file ends inside it");
+  };
+  if (file_size_ > consumed_ && n > file_size_ - consumed_) truncated(file_size_);  // before allocating for it
   block_.resize(n);
-  if (read_bytes(block_.data(), n) < n)
-    fail_at(consumed_, "truncated record: the block at offset " + std::to_string(block_offset_) + " declares " +
-                           std::to_string(count) + " records and the file ends inside it");
+  if (read_bytes(block_.data(), n) < n) truncated(consumed_);
   std::uint32_t crc = crc32_of(count_bytes, 4);
   crc = crc32_of(block_.data(), n - 4, crc);
   if (crc != load_le<std::uint32_t>(block_.data() + n - 4))
