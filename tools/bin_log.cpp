@@ -78,17 +78,13 @@ BinLogReader::BinLogReader(std::string path, std::span<const std::string_view> r
     : path_(std::move(path)), options_(options) {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
-  file_ = std::fopen(path_.c_str(), "rb");
-  if (file_ == nullptr) throw LogError(path_ + ": cannot open: " + std::strerror(errno));
-  std::setvbuf(file_, nullptr, _IONBF, 0);  // blocks are read whole, straight into memory
+  file_.reset(std::fopen(path_.c_str(), "rb"));
+  if (!file_) throw LogError(path_ + ": cannot open: " + std::strerror(errno));
+  std::setvbuf(file_.get(), nullptr, _IONBF, 0);  // blocks are read whole, straight into memory
   std::error_code ec;
   file_size_ = std::filesystem::file_size(path_, ec);
   if (ec) file_size_ = 0;
   read_header(required);
-}
-
-BinLogReader::~BinLogReader() {
-  if (file_ != nullptr) std::fclose(file_);
 }
 
 void BinLogReader::fail(const std::string& reason) const {
@@ -100,8 +96,8 @@ void BinLogReader::fail_at(std::uint64_t offset, const std::string& reason) cons
 }
 
 std::size_t BinLogReader::read_bytes(char* out, std::size_t n) {
-  const std::size_t got = n == 0 ? 0 : std::fread(out, 1, n, file_);
-  if (got < n && std::ferror(file_) != 0) fail_at(consumed_ + got, std::string("read error: ") + std::strerror(errno));
+  const std::size_t got = n == 0 ? 0 : std::fread(out, 1, n, file_.get());
+  if (got < n && std::ferror(file_.get()) != 0) fail_at(consumed_ + got, std::string("read error: ") + std::strerror(errno));
   consumed_ += got;
   return got;
 }

@@ -38,7 +38,6 @@ inline constexpr std::size_t kBinMaxBlockBytes = 64u << 20;
 class BinLogReader {
  public:
   BinLogReader(std::string path, std::span<const std::string_view> required, CsvReaderOptions options = {});
-  ~BinLogReader();
   BinLogReader(const BinLogReader&) = delete;
   BinLogReader& operator=(const BinLogReader&) = delete;
 
@@ -63,9 +62,12 @@ class BinLogReader {
   bool load_block();
   std::size_t read_bytes(char* out, std::size_t n);
 
+  struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+  };
   std::string path_;
   CsvReaderOptions options_;
-  std::FILE* file_ = nullptr;
+  std::unique_ptr<std::FILE, FileCloser> file_;  // closed also when the constructor throws
   std::uint64_t file_size_ = 0;
   std::vector<std::string> columns_, units_;
   double rate_hz_ = 0.0;

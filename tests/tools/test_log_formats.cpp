@@ -324,6 +324,11 @@ TEST(LogFormats, BadBinaryInputNamesTheOffset) {
   const std::string no_end = good.substr(0, good.size() - 16);
   EXPECT_NE(variant("no_end.rbin", no_end).find("the file ends without the end record"), std::string::npos);
   EXPECT_NE(variant("trailing.rbin", good + "x").find("bytes after the end record"), std::string::npos);
+  // a refused header closes its file (the reader threw from its constructor): no descriptor leaks
+  const auto open_files = [] { return std::distance(fs::directory_iterator("/proc/self/fd"), fs::directory_iterator()); };
+  const auto before = open_files();
+  for (int i = 0; i < 100; ++i) variant("magic.rbin", magic);
+  EXPECT_EQ(open_files(), before);
   // a CSV read as rins-bin, and a rins-bin read as CSV
   EXPECT_NE(read_error(csv, LogFormat::RinsBin).find("bad magic"), std::string::npos);
   EXPECT_NE(read_error(dir / "good.rbin", LogFormat::RinsCsv).find("good.rbin:1:"), std::string::npos);
