@@ -1,7 +1,7 @@
 # tools/: log readers and writers, the work behind the commands (rins_tools_lib), the `rins` binary.
 rins_add_library(tools_lib NOINSTALL
-  SOURCES csv.cpp finite.cpp log_io.cpp output_folder.cpp pipeline.cpp calibrate.cpp offline.cpp
-  HEADERS csv.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp monte_carlo.hpp plot.hpp
+  SOURCES csv.cpp bin_log.cpp finite.cpp log_io.cpp output_folder.cpp pipeline.cpp calibrate.cpp offline.cpp
+  HEADERS csv.hpp bin_log.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp monte_carlo.hpp plot.hpp
   PUBLIC rins_config rins_offline rins_analysis rins_filter rins_simulator rins_nav rins_models rins_rotation)
 
 add_executable(rins
@@ -20,7 +20,8 @@ add_executable(rins
   cmd_study.cpp
   monte_carlo.cpp
   processes.cpp
-  cmd_plot.cpp)
+  cmd_plot.cpp
+  cmd_convert.cpp)
 target_link_libraries(rins PRIVATE rins_tools_lib CLI11::CLI11)
 if(MPI_CXX_FOUND)
   target_link_libraries(rins PRIVATE MPI::MPI_CXX)
@@ -33,3 +34,7 @@ target_compile_definitions(rins PRIVATE RINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" 
 install(TARGETS rins RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The plot script of `rins plot` / `--plots`, found by the binary at <bindir>/../share/rins (tools/plot.hpp).
 install(FILES plot/rins_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/rins)
+
+# rins-bin checksums (tools/bin_log.cpp): zlib's CRC-32
+find_package(ZLIB REQUIRED)
+target_link_libraries(rins_tools_lib PRIVATE ZLIB::ZLIB)

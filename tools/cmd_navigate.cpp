@@ -61,7 +61,8 @@ Command add_navigate(CLI::App& app) {
   add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
-            NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader};
+            NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader,
+                              opt->log.source.log_format};
             OutputFolder out(opt->out, "navigate");
             NavigateSummary s;
             {
