@@ -114,19 +114,11 @@ struct FullLayout {
       {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2}}};
 };
 
-/// The full layout with the gyro scale-factor/misalignment sub-block K_g added.
-struct FullGyroScaleLayout {
+/// The full layout with the gyro scale-factor/misalignment sub-block K_g added after it (the
+/// blocks of FullLayout are inherited, at the same offsets).
+struct FullGyroScaleLayout : FullLayout {
   static constexpr LayoutKind kind = LayoutKind::FullGyroScale;
   static constexpr std::string_view name = "full_gyro_scale";
-  static constexpr Block att{0, 3};
-  static constexpr Block vel{3, 3};
-  static constexpr Block pos{6, 3};
-  static constexpr Block gyro_bias{9, 3};
-  static constexpr Block accel_bias{12, 3};
-  static constexpr Block install{15, 6};
-  static constexpr Block lever_x{21, 2};
-  static constexpr Block lever_y{23, 3};
-  static constexpr Block lever_z{26, 2};
   static constexpr Block gyro_scale{28, 9};  ///< K_g row by row (xx, xy, xz, yx, …), dimensionless
 
   static constexpr std::array<Block, 10> blocks{att, vel, pos, gyro_bias, accel_bias, install, lever_x, lever_y, lever_z, gyro_scale};

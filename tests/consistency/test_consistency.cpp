@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -225,10 +226,12 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
 }
 
 // ZUPTs at every sample (20 Hz) see the sample after each ramp kink of a turn, where the
-// encoder-extrapolated gimbal rate — and the lever-arm compensation and model — is off (see
-// CalibrationFilter): without skipping those ZUPTs the lever-arm ANEES ends two orders of
-// magnitude above its bounds after the first flip; with the shipped rule it is consistent. (At
-// 10 Hz the shipped scheme's kinks fall on samples between ZUPTs, which hid this.)
+// encoder-derived gimbal rate — and the lever-arm compensation and model — is off (see
+// CalibrationFilter): without skipping those ZUPTs the lever-arm ANEES ends above its bounds after
+// the first flip (two orders of magnitude with the three-point rates of the first compensation,
+// 2–3 times the bound since the cubic end rates and the interval mean of K); with the shipped rule
+// it is consistent. (At 10 Hz the shipped scheme's kinks fall on samples between ZUPTs, which hid
+// this.)
 TEST(Consistency, ZuptsAtEverySampleStayConsistentThroughTheFlips) {
   filter::SimulationSetup setup = tuned(1300.0);  // two flips
   setup.filter.zupt_rate_hz = 0.0;
@@ -247,7 +250,7 @@ TEST(Consistency, ZuptsAtEverySampleStayConsistentThroughTheFlips) {
     EXPECT_TRUE(r.nees_bounds[ci].contains(p[ci])) << filter::nees_check_name(c) << " " << p[ci];
   }
   EXPECT_GE(r.nis_inside, 0.9);
-  EXPECT_GT(q[7], 10.0 * r.nees_bounds[7].upper);  // the failure the rule removes
+  EXPECT_GT(std::max(q[7], q[8]), r.nees_bounds[7].upper);  // the failure the rule removes
 }
 
 // The test 2: the same filter with its noise ×0.1 is flagged.

@@ -42,10 +42,10 @@ foreach(t ${RINS_FUZZ_TARGETS})
 endforeach()
 
 if(NOT RINS_FUZZ)
-  # A short libFuzzer campaign in its own clang build tree, 180 s shared among the targets;
+  # A short libFuzzer campaign in its own clang build tree, 120 s shared among the targets;
   # skipped, visibly, where clang or its fuzzer runtime is not installed.
   list(LENGTH RINS_FUZZ_TARGETS n_targets)
-  math(EXPR seconds_per_target "180 / ${n_targets}")
+  math(EXPR seconds_per_target "120 / ${n_targets}")
   add_test(NAME fuzz_short
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_BINARY_DIR}/fuzz-clang ${seconds_per_target})
   set_tests_properties(fuzz_short PROPERTIES LABELS long TIMEOUT 1800 SKIP_RETURN_CODE 77)

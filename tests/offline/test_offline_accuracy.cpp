@@ -145,13 +145,14 @@ TEST(OfflineAccuracy, SmootherNoWorseThanOnlineNoWorseThanPaperFitOver20Seeds) {
         worst_seed = k + 1;
         worst_state = i;
       }
-      if (z > 3.0) {
-        ++outside;
-        ADD_FAILURE() << "seed " << k + 1 << ": smoothed "
-                      << L::state_names[static_cast<std::size_t>(L::kNav + i)] << " error " << z << " sigma";
-      }
+      if (z > 3.0) ++outside;
+      // nothing beyond 4σ: P(|z| > 4) = 6.3e-5 per draw, 1.5 % over the 240
+      EXPECT_LE(z, 4.0) << "seed " << k + 1 << ": smoothed " << L::state_names[static_cast<std::size_t>(L::kNav + i)];
     }
   }
+  // Beyond 3σ a consistent smoother has P = 0.27 % per draw, so 0.65 of the 240 errors on average:
+  // "none" would fail half the time. At most 3 (binomial tail P(k ≥ 4) = 0.3 %).
+  EXPECT_LE(outside, 3);
   std::printf("[measured] smoother: %d of %d calibration errors outside 3 sigma, largest |error|/sigma %.3f (%s, seed "
               "%d)\n",
               outside, kSeeds * L::kCal, worst, L::state_names[static_cast<std::size_t>(L::kNav + worst_state)].data(),
