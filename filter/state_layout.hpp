@@ -45,16 +45,20 @@ struct CalState {
 /// The selectable layouts (scenario key filter.layout).
 enum class LayoutKind : std::uint8_t { Paper, Full, FullGyroScale };
 
-/// The paper's layout, in this order. The navigation blocks come first (kNav states), the
-/// calibration blocks after them.
-struct PaperLayout {
-  static constexpr LayoutKind kind = LayoutKind::Paper;
-  static constexpr std::string_view name = "paper";
+/// The blocks every layout starts with, at these offsets: the navigation errors, then the biases.
+struct NavigationAndBiasBlocks {
   static constexpr Block att{0, 3};         ///< attitude error φ (E, N, U), rad
   static constexpr Block vel{3, 3};         ///< velocity error of O (E, N, U), m/s
   static constexpr Block pos{6, 3};         ///< position error (E, N, U), m
   static constexpr Block gyro_bias{9, 3};   ///< residual gyro drift ε in s, rad/s
   static constexpr Block accel_bias{12, 3}; ///< residual accelerometer bias ∇ in s, m/s^2
+};
+
+/// The paper's layout, in this order. The navigation blocks come first (kNav states), the
+/// calibration blocks after them.
+struct PaperLayout : NavigationAndBiasBlocks {
+  static constexpr LayoutKind kind = LayoutKind::Paper;
+  static constexpr std::string_view name = "paper";
   static constexpr Block dbeta{15, 2};      ///< Δβ_ax, Δβ_ay, rad
   static constexpr Block lever_y{17, 2};    ///< lever arm of the y accelerometer about X: (r_y·e_y, r_y·e_z), m
   static constexpr Block lever_z{19, 2};    ///< lever arm of the z accelerometer about X: (r_z·e_y, r_z·e_z), m
@@ -79,14 +83,9 @@ struct PaperLayout {
 
 /// The full systematic layout: the paper's plus every installation angle and every lever-arm
 /// component the rotations about X and Z excite.
-struct FullLayout {
+struct FullLayout : NavigationAndBiasBlocks {
   static constexpr LayoutKind kind = LayoutKind::Full;
   static constexpr std::string_view name = "full";
-  static constexpr Block att{0, 3};
-  static constexpr Block vel{3, 3};
-  static constexpr Block pos{6, 3};
-  static constexpr Block gyro_bias{9, 3};
-  static constexpr Block accel_bias{12, 3};
   static constexpr Block install{15, 6};     ///< β_ax, β_ay, α_ax, α_ay, δ_azX, δ_azY, rad
   static constexpr Block lever_x{21, 2};     ///< r_x·e_x, r_x·e_y, m
   static constexpr Block lever_y{23, 3};     ///< r_y·e_x, r_y·e_y, r_y·e_z, m

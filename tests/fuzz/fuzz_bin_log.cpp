@@ -30,11 +30,7 @@ void read_log(const std::string& path, rins::tools::CsvReaderOptions options) {
 
 void read_both(const std::string& path) {
   read_log(path, {});
-  rins::tools::CsvReaderOptions off;
-  off.max_interval_ratio = 0.0;
-  off.max_rate_deg_s = 0.0;
-  off.max_specific_force_g = 0.0;
-  read_log(path, off);
+  read_log(path, rins::fuzz::checks_off());
 }
 
 }  // namespace

@@ -29,10 +29,6 @@ void read_log(const std::string& path, rins::tools::CsvReaderOptions options) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string& path = rins::fuzz::input_file(data, size);
   read_log(path, {});
-  rins::tools::CsvReaderOptions off;
-  off.max_interval_ratio = 0.0;
-  off.max_rate_deg_s = 0.0;
-  off.max_specific_force_g = 0.0;
-  read_log(path, off);
+  read_log(path, rins::fuzz::checks_off());
   return 0;
 }

@@ -26,4 +26,14 @@ inline void read_whole_log(tools::ImuLogReader& reader) {
   check(reader.bytes_read() == reader.file_size(), "the reader ended before the end of the file");
 }
 
+/// The reader options with every optional check off (interval ratio, rate, specific force): each
+/// target reads its input once with the defaults and once with these.
+inline tools::CsvReaderOptions checks_off() {
+  tools::CsvReaderOptions off;
+  off.max_interval_ratio = 0.0;
+  off.max_rate_deg_s = 0.0;
+  off.max_specific_force_g = 0.0;
+  return off;
+}
+
 }  // namespace rins::fuzz

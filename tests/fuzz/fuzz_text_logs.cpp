@@ -46,10 +46,7 @@ void read_log(const std::string& path, const rins::tools::LogFormatSpec& spec, r
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string& path = rins::fuzz::input_file(data, size);
-  rins::tools::CsvReaderOptions off;
-  off.max_interval_ratio = 0.0;
-  off.max_rate_deg_s = 0.0;
-  off.max_specific_force_g = 0.0;
+  const rins::tools::CsvReaderOptions off = rins::fuzz::checks_off();
   for (const auto& spec : {rins::tools::LogFormatSpec{rins::tools::LogFormat::KfGins, {}},
                            rins::tools::LogFormatSpec{rins::tools::LogFormat::Psins, {}}, mapped()}) {
     read_log(path, spec, {});
