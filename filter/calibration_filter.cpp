@@ -42,8 +42,6 @@ void validate(const FilterConfig& c) {
   need(pos(c.vertical_loop_period_s), "vertical_loop_period_s must be > 0");
 }
 
-namespace {
-/// σ of calibration state `s` at the start, and the density of its random walk.
 double initial_sigma(const InitialSigma& i, const CalState& s) {
   switch (s.q) {
     case Quantity::GyroBias: return i.gyro_bias[s.i];
@@ -54,6 +52,9 @@ double initial_sigma(const InitialSigma& i, const CalState& s) {
   }
   return 0.0;
 }
+
+namespace {
+/// The density of the random walk of calibration state `s`.
 double noise_density(const ProcessNoise& n, const CalState& s) {
   switch (s.q) {
     case Quantity::GyroBias: return n.gyro_bias_rw;

@@ -81,6 +81,8 @@ struct FilterConfig {
 
 /// Throws std::invalid_argument naming the field when a value is impossible.
 void validate(const FilterConfig& cfg);
+/// Initial σ of calibration state `s` (SI: rad/s, m/s², rad, m, 1) from `i`.
+double initial_sigma(const InitialSigma& i, const CalState& s);
 /// P at the start: diag of the squared initial sigmas.
 template <class L = DefaultLayout>
 StateMatrix<L> initial_covariance(const FilterConfig& cfg);

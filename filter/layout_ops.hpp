@@ -32,6 +32,18 @@ inline double parameter(const models::ImuParameters& p, const CalState& s) {
   return parameter(const_cast<models::ImuParameters&>(p), s);
 }
 
+/// Index inside the calibration vector of layout L of the state {q, i, j} (j only for lever arms
+/// and K_g); −1 if L has none.
+template <class L>
+constexpr int cal_index(Quantity q, int i, int j = 0) {
+  for (int k = 0; k < L::kCal; ++k) {
+    const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
+    if (s.q == q && s.i == i && (s.j == j || q == Quantity::GyroBias || q == Quantity::AccelBias || q == Quantity::InstallAngle))
+      return k;
+  }
+  return -1;
+}
+
 /// The calibration part of a state vector, x.tail<kCal>(), as parameter values of `p`.
 template <class L>
 Eigen::Matrix<double, L::kCal, 1> parameters_of(const models::ImuParameters& p) {

@@ -162,7 +162,8 @@ void online_pass(const config::Scenario& scenario, const CalibrateInputs& in, Sa
   out.model = filter::model_verdict(out.stats, scenario.filter.gate_chi2);
   out.health_message = f.health_message();
   out.table = filter::calibration_table<L>(e, f.covariance(), scenario.prior,
-                                        out.have_truth ? std::optional(*truth_now()) : std::nullopt);
+                                        out.have_truth ? std::optional(*truth_now()) : std::nullopt,
+                                        &scenario.filter.initial);
   check_table(out.table, "calibration filter: the calibration table at t = " + format_double(out.t1) + " s");
 
 }

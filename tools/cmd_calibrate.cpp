@@ -13,6 +13,7 @@
 
 #include "models/units.hpp"
 #include "rotation/scheme.hpp"
+#include "filter/analysis/observability.hpp"
 #include "tools/calibrate.hpp"
 #include "tools/csv.hpp"
 #include "tools/commands.hpp"
@@ -36,6 +37,19 @@ void print_nav_line(std::ostream& os, const char* which, const NavigateSummary& 
 
 }  // namespace
 
+namespace {
+/// What the run told of the row's state (σ/σ₀ against the thresholds of rins observability), for
+/// the table: empty for an observable state and for rows without σ₀ (the polar forms).
+std::string observability_mark(const filter::CalibrationRow& r) {
+  if (!r.sigma0 || !(*r.sigma0 > 0.0)) return "";
+  const double ratio = r.sigma / *r.sigma0;
+  const filter::Observability o = filter::classify(ratio);
+  if (o == filter::Observability::Observable) return "";
+  return std::string("  ") + (o == filter::Observability::Unobservable ? "UNOBSERVABLE" : "weak") + " (σ/σ₀ " +
+         fixed(ratio, 2) + ")";
+}
+}  // namespace
+
 void print_calibration_table(std::ostream& os, const std::vector<filter::CalibrationRow>& table, bool have_truth) {
   constexpr int kName = 14, kNum = 12;
   os << std::string("parameter") + std::string(kName - 9, ' ') << (have_truth ? pad("truth", kNum) : "")
@@ -48,7 +62,7 @@ void print_calibration_table(std::ostream& os, const std::vector<filter::Calibra
     if (have_truth) os << pad(r.truth ? fixed(*r.truth, d) : "-", kNum);
     os << pad(fixed(r.estimate, d), kNum) << pad(fixed(3.0 * r.sigma, d), kNum);
     if (have_truth) os << pad(r.sigma > 0.0 && r.error() ? fixed(*r.error() / r.sigma, 2) : "-", 10);
-    os << "  " << r.unit << '\n';
+    os << "  " << r.unit << observability_mark(r) << '\n';
   }
 }
 
@@ -107,7 +121,7 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
       }
       os << pad(fixed(m->estimate, d), kNum) << pad(fixed(3.0 * m->sigma, d), kSig);
     }
-    os << "  " << r.unit << '\n';
+    os << "  " << r.unit << observability_mark(r) << '\n';
   }
   if (s.have_truth) {  // RMS of error/σ over the rows each method has, the constants of the paper only
     os << "error/σ RMS over dbeta and lever arms:";
@@ -144,7 +158,7 @@ void print_side_by_side(std::ostream& os, const CalibrateSummary& s) {
 /// the table prints as "-" is empty.
 void write_table_csv(const std::filesystem::path& path, const CalibrateSummary& s) {
   CsvWriter csv(path.string(), {"parameter", "unit", "truth", "online", "online_3sigma", "smoothed", "smoothed_3sigma",
-                                "fit", "fit_3sigma"});
+                                "fit", "fit_3sigma", "sigma_ratio", "observability"});
   const auto cell = [](double v) { return std::isfinite(v) ? CsvCell(v) : CsvCell(); };  // "-" in the print
   for (const SideBySideRow& row : side_by_side_rows(s)) {
     std::vector<CsvCell> cells{row.online->name, row.online->unit,
@@ -152,6 +166,15 @@ void write_table_csv(const std::filesystem::path& path, const CalibrateSummary& 
     for (const filter::CalibrationRow* m : {row.online, row.smoothed, row.fit}) {
       cells.push_back(m != nullptr ? cell(m->estimate) : CsvCell());
       cells.push_back(m != nullptr ? cell(3.0 * m->sigma) : CsvCell());
+    }
+    // the online filter's σ/σ₀ and its class (rins observability's thresholds); empty for the polar forms
+    const filter::CalibrationRow& r = *row.online;
+    if (r.sigma0 && *r.sigma0 > 0.0) {
+      cells.push_back(cell(r.sigma / *r.sigma0));
+      cells.push_back(filter::to_string(filter::classify(r.sigma / *r.sigma0)));
+    } else {
+      cells.push_back(CsvCell());
+      cells.push_back(CsvCell());
     }
     csv.write_cells(cells);
   }

@@ -26,16 +26,16 @@ constexpr const char* kNis = "nis";
 constexpr const char* kWhiteness = "whiteness";
 
 /// Every name --gate-blocks accepts, "all" expanded.
-std::vector<std::string> gate_names() {
+std::vector<std::string> gate_names(filter::LayoutKind layout) {
   std::vector<std::string> v;
-  for (int c = 0; c < filter::kNeesChecks; ++c) v.emplace_back(filter::nees_check_name(c));
+  for (int c = 0; c < filter::nees_check_count(layout); ++c) v.emplace_back(filter::nees_check_name(layout, c));
   v.emplace_back(kNis);
   v.emplace_back(kWhiteness);
   return v;
 }
 
-std::vector<std::string> parse_gate(const std::string& text) {
-  const std::vector<std::string> known = gate_names();
+std::vector<std::string> parse_gate(const std::string& text, filter::LayoutKind layout) {
+  const std::vector<std::string> known = gate_names(layout);
   if (text == "all") return known;
   if (text == "none") return {};
   std::vector<std::string> out;
@@ -44,7 +44,8 @@ std::vector<std::string> parse_gate(const std::string& text) {
     if (std::find(known.begin(), known.end(), item) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError("--gate-blocks: unknown check '" + item + "' (all, none, or a comma list of: " + list + ")");
+      throw InputError("--gate-blocks: unknown check '" + item + "' of layout " +
+                       std::string(filter::layout_name(layout)) + " (all, none, or a comma list of: " + list + ")");
     }
     out.push_back(item);
   }
@@ -53,14 +54,14 @@ std::vector<std::string> parse_gate(const std::string& text) {
 
 void write_csv(const filter::ConsistencyResult& r, OutputFolder& dir) {
   std::vector<std::string> cols{"t"};
-  for (int c = 0; c < filter::kNeesChecks; ++c)
+  for (int c = 0; c < r.checks; ++c)
     for (const char* suffix : {"", "_post", "_lower", "_upper"})
-      cols.push_back(std::string(filter::nees_check_name(c)) + suffix);
+      cols.push_back(std::string(filter::nees_check_name(r.layout, c)) + suffix);
   CsvWriter nees(dir.temp("nees.csv").string(), cols);
   std::vector<double> row(cols.size());
   for (std::size_t k = 0; k < r.t.size(); ++k) {
     row[0] = r.t[k];
-    for (std::size_t c = 0; c < static_cast<std::size_t>(filter::kNeesChecks); ++c) {
+    for (std::size_t c = 0; c < static_cast<std::size_t>(r.checks); ++c) {
       row[1 + 4 * c] = r.at(filter::NeesAt::Prior).anees[k][c];
       row[2 + 4 * c] = r.at(filter::NeesAt::Posterior).anees[k][c];
       row[3 + 4 * c] = r.nees_bounds[c].lower;
@@ -79,6 +80,7 @@ void write_csv(const filter::ConsistencyResult& r, OutputFolder& dir) {
 
 struct Options {
   ScenarioOptions scenario;
+  std::optional<filter::LayoutKind> layout;
   filter::ConsistencyOptions mc;
   double noise_scale = 1.0;
   std::optional<double> zupt_sigma_mm_s;
@@ -91,6 +93,7 @@ struct Options {
 
 void add_options(CLI::App& sub, Options& opt) {
   opt.scenario.add_to(sub, /*overrides=*/true);
+  add_layout_option(sub, opt.layout);
   sub.get_option("--seed")->description("seed of the first run (run j has seed + j; default: run.seed)");
   sub.add_option("--runs", opt.mc.runs, "number of runs")->capture_default_str()->check(CLI::Range(2, 100000));
   sub.add_option("--noise-scale", opt.noise_scale,
@@ -175,13 +178,13 @@ void print_table(std::ostream& os, const filter::ConsistencyResult& r, const fil
   os << pad("check", 13, true) << pad("dof", 4) << pad("mean", 10) << pad("lower", 10) << pad("upper", 10)
      << pad("inside", 8) << pad("below", 8) << pad("above", 8) << pad("last", 10) << pad(prior ? "after" : "before", 8)
      << pad("K_eff", 8) << pad("test", 10) << pad("gate", 6) << "  figure against its bounds\n";
-  for (int c = 0; c < filter::kNeesChecks; ++c) {
+  for (int c = 0; c < r.checks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    const std::string name(filter::nees_check_name(c));
+    const std::string name(filter::nees_check_name(r.layout, c));
     const std::string verdict = nees_verdict(r, at, ci, gate.min_fraction);
     const filter::NeesTest test = filter::nees_test_applied(r, at, c, gate.min_fraction);
     const bool pass = filter::nees_check_passes(r, at, c, gate.min_fraction);
-    os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
+    os << pad(name, 13, true) << pad(std::to_string(filter::nees_check_dof(r.layout, c)), 4) << pad(fixed(ns.mean[ci], 3), 10)
        << pad(fixed(r.nees_bounds[ci].lower, 3), 10) << pad(fixed(r.nees_bounds[ci].upper, 3), 10)
        << pad(fixed(ns.inside[ci], 3), 8) << pad(fixed(ns.below[ci], 3), 8) << pad(fixed(ns.above[ci], 3), 8)
        << pad(fixed(ns.last[ci], 3), 10) << pad(fixed(other.mean[ci], 3), 8)
@@ -221,9 +224,9 @@ void write_summary(const filter::ConsistencyResult& r, filter::NeesAt at, double
   CsvWriter s(dir.temp("summary.csv").string(),
               {"check", "dof", "mean", "lower", "upper", "inside", "below", "above", "mean_other", "test", "last",
                "last_lower", "last_upper", "keff", "mean_se", "mean_lower", "mean_upper"});
-  for (int c = 0; c < filter::kNeesChecks; ++c) {
+  for (int c = 0; c < r.checks; ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    s.write_cells({filter::nees_check_name(c), static_cast<double>(filter::nees_check_dof(c)), figure(ns.mean[ci]),
+    s.write_cells({filter::nees_check_name(r.layout, c), static_cast<double>(filter::nees_check_dof(r.layout, c)), figure(ns.mean[ci]),
                    r.nees_bounds[ci].lower, r.nees_bounds[ci].upper, figure(ns.inside[ci]), figure(ns.below[ci]),
                    figure(ns.above[ci]), figure(other.mean[ci]), filter::nees_test_name(filter::nees_test_applied(r, at, c, min_fraction)),
                    figure(ns.last[ci]), r.last_bounds[ci].lower, r.last_bounds[ci].upper, figure(ns.keff[ci]),
@@ -239,9 +242,9 @@ void write_summary(const filter::ConsistencyResult& r, filter::NeesAt at, double
 }
 
 ExitCode run(const Options& opt) {
-  Gate gate{parse_gate(opt.gate), opt.min_fraction, {}};
-  const config::Scenario scenario = opt.scenario.load();
-  require_paper_layout(scenario, "rins consistency");
+  config::Scenario scenario = opt.scenario.load();
+  if (opt.layout) scenario.filter.layout = *opt.layout;
+  Gate gate{parse_gate(opt.gate, scenario.filter.layout), opt.min_fraction, {}};
   if (!(opt.mc.skip_s >= 0.0) || opt.mc.skip_s >= scenario.sim.duration_s)
     throw InputError("--skip-s must be >= 0 and shorter than the run (" + fixed(scenario.sim.duration_s, 1) + " s)");
   filter::SimulationSetup setup{scenario.sim, scenario.prior, scenario.filter};

@@ -27,12 +27,13 @@ struct DisplayUnit {
 };
 DisplayUnit display_unit(std::string_view check) {
   constexpr double kArcsec = 4.84813681109536e-6, kDegPerH = 4.84813681109536e-6, kUg = 9.80665e-6;
-  if (check == "attitude" || check == "dbeta") return {"arcsec", kArcsec};
+  if (check == "attitude" || check == "dbeta" || check == "installation") return {"arcsec", kArcsec};
   if (check == "velocity") return {"mm/s", 1e-3};
   if (check == "position") return {"m", 1.0};
   if (check == "gyro_bias") return {"deg/h", kDegPerH};
   if (check == "accel_bias") return {"ug", kUg};
   if (check.starts_with("lever")) return {"mm", 1e-3};
+  if (check == "gyro_scale") return {"ppm", 1e-6};
   return {"SI", 1.0};
 }
 
@@ -45,9 +46,9 @@ struct Options {
   ExitCode exit_code = kOk;
 };
 
-/// RMS over the components of block `check` (1-based block of the layout) of `v`.
-double block_rms(const std::vector<double>& v, int check) {
-  const filter::Block b = filter::DefaultLayout::blocks.at(static_cast<std::size_t>(check - 1));
+/// RMS over the components of block `check` (1-based block of `layout`) of `v`.
+double block_rms(const std::vector<double>& v, filter::LayoutKind layout, int check) {
+  const filter::Block b = filter::with_layout(layout, [&]<class L>(L) { return L::blocks.at(static_cast<std::size_t>(check - 1)); });
   double s = 0.0;
   for (int i = b.idx; i < b.idx + b.dof; ++i) s += v.at(static_cast<std::size_t>(i)) * v[static_cast<std::size_t>(i)];
   return std::sqrt(s / b.dof);
@@ -92,18 +93,19 @@ ExitCode run(const Options& opt) {
     const filter::ConsistencyResult& r = results[i];
     const filter::NeesAt at = filter::NeesAt::Prior;
     int failed = 0;
-    for (int c = 1; c < filter::kNeesChecks; ++c) {
-      const std::string name(filter::nees_check_name(c));
+    for (int c = 1; c < r.checks; ++c) {
+      const std::string name(filter::nees_check_name(r.layout, c));
       const DisplayUnit u = display_unit(name);
-      const double err = block_rms(r.final_rms_error, c) / u.si, sig = block_rms(r.final_rms_sigma, c) / u.si;
+      const double err = block_rms(r.final_rms_error, r.layout, c) / u.si,
+                   sig = block_rms(r.final_rms_sigma, r.layout, c) / u.si;
       const filter::NeesTest test = filter::nees_test_applied(r, at, c, opt.min_fraction);
       const bool pass = filter::nees_check_passes(r, at, c, opt.min_fraction);
       failed += !pass;
-      const double anees = r.at(at).mean[static_cast<std::size_t>(c)] / filter::nees_check_dof(c);
+      const double anees = r.at(at).mean[static_cast<std::size_t>(c)] / filter::nees_check_dof(r.layout, c);
       os << pad(scenarios[i].name, 24, true) << pad(name, 12, true) << pad(u.label, 7, true) << pad(fmt(err), 12)
          << pad(fmt(sig), 12) << pad(fixed(err / sig, 2), 7) << pad(fixed(anees, 3), 10)
          << pad(filter::nees_test_name(test), 10) << pad(pass ? "ok" : "FAIL", 6) << '\n';
-      csv.write_cells({scenarios[i].name, name, static_cast<double>(filter::nees_check_dof(c)), std::string_view(u.label),
+      csv.write_cells({scenarios[i].name, name, static_cast<double>(filter::nees_check_dof(r.layout, c)), std::string_view(u.label),
                        err, sig, err / sig, r.at(at).mean[static_cast<std::size_t>(c)],
                        r.at(at).keff[static_cast<std::size_t>(c)], filter::nees_test_name(test),
                        std::string_view(pass ? "yes" : "no")});

@@ -77,6 +77,7 @@ filter::LogPrior parse_prior(const std::string& text) {
 
 struct Options {
   ScenarioOptions scenario;
+  std::optional<filter::LayoutKind> layout;
   SampleSource source;
   std::string out = "out/tune";
   std::string params = "arw,vrw,gyro_bias_rw,accel_bias_rw,zupt";
@@ -89,6 +90,7 @@ struct Options {
 
 void add_options(CLI::App& sub, Options& opt) {
   opt.scenario.add_to(sub, /*overrides=*/true);
+  add_layout_option(sub, opt.layout);
   CLI::Option* log = sub.add_option("--log", opt.source.log_path, "IMU log (CSV) of a run; default: simulate the scenario");
   add_log_format_option(sub, opt.source, log);
   sub.get_option("--config")
@@ -188,7 +190,7 @@ Problem load_problem(const Options& opt, const filter::TuneOptions& o) {
   pb.simulated = pb.source.simulated();
   const auto log_dir = std::filesystem::path(pb.source.log_path).parent_path();
   pb.scenario = opt.scenario.load(pb.simulated ? std::filesystem::path() : log_dir.empty() ? "." : log_dir);
-  require_paper_layout(pb.scenario, "rins tune");
+  if (opt.layout) pb.scenario.filter.layout = *opt.layout;
   if (pb.simulated) pb.source.simulation = pb.scenario.sim;
   use_log_mapping(pb.source, pb.scenario);
   pb.start = start_config(pb.scenario, o, opt.start_scale);

@@ -19,8 +19,6 @@
 
 namespace rins::filter {
 
-using L = DefaultLayout;
-
 // ---- chi-square ------------------------------------------------------------------------------
 
 double regularized_gamma_p(double a, double x) {
@@ -153,27 +151,41 @@ DrawnRun draw_run(const SimulationSetup& setup, std::uint64_t seed) {
   const models::ImuParameters& p = setup.prior;
   t.gyro_bias = p.gyro_bias + draw3(constant_part(s0.gyro_bias, noise.gyro_bias_instability));
   t.accel_bias = p.accel_bias + draw3(constant_part(s0.accel_bias, noise.accel_bias_instability));
-  t.install.beta_ax = p.install.beta_ax + s0.dbeta * normal(rng);
-  t.install.beta_ay = p.install.beta_ay + s0.dbeta * normal(rng);
-  for (int i : {1, 2})
-    for (int c : {1, 2}) t.lever_arm[i][c] = p.lever_arm[i][c] + s0.lever_arm * normal(rng);
+  // the other calibration states of the layout, in layout order (the biases lead every layout)
+  with_layout(setup.filter.layout, [&]<class L>(L) {
+    for (const CalState& c : L::cal_states)
+      if (c.q != Quantity::GyroBias && c.q != Quantity::AccelBias)
+        parameter(t, c) = parameter(p, c) + initial_sigma(s0, c) * normal(rng);
+  });
   d.attitude_error = draw3(s0.attitude);
   d.velocity_error = draw3(s0.velocity);
   d.position_error = draw3(s0.position);
   return d;
 }
 
-std::string_view nees_check_name(int check) {
-  return check == 0 ? std::string_view("state") : L::block_names.at(static_cast<std::size_t>(check - 1));
+int nees_check_count(LayoutKind layout) {
+  return with_layout(layout, []<class L>(L) { return 1 + static_cast<int>(L::blocks.size()); });
 }
 
-int nees_check_dof(int check) { return check == 0 ? L::kSize : L::blocks.at(static_cast<std::size_t>(check - 1)).dof; }
+std::string_view nees_check_name(LayoutKind layout, int check) {
+  return with_layout(layout, [&]<class L>(L) {
+    return check == 0 ? std::string_view("state") : L::block_names.at(static_cast<std::size_t>(check - 1));
+  });
+}
+
+int nees_check_dof(LayoutKind layout, int check) {
+  return with_layout(layout, [&]<class L>(L) {
+    return check == 0 ? L::kSize : L::blocks.at(static_cast<std::size_t>(check - 1)).dof;
+  });
+}
 
 NeesTest nees_check_test(int check, const FilterConfig& cfg) {
-  const Vector q = continuous_noise(cfg);
-  const int idx = check == 0 ? 0 : L::blocks.at(static_cast<std::size_t>(check - 1)).idx;
-  const bool constant = (q.segment(idx, nees_check_dof(check)).array() == 0.0).any();
-  return constant ? NeesTest::RandomConstant : NeesTest::PerEpoch;
+  return with_layout(cfg.layout, [&]<class L>(L) {
+    const StateVector<L> q = continuous_noise<L>(cfg);
+    const int idx = check == 0 ? 0 : L::blocks.at(static_cast<std::size_t>(check - 1)).idx;
+    const bool constant = (q.segment(idx, nees_check_dof(cfg.layout, check)).array() == 0.0).any();
+    return constant ? NeesTest::RandomConstant : NeesTest::PerEpoch;
+  });
 }
 
 std::string_view nees_test_name(NeesTest t) {
@@ -203,18 +215,19 @@ bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double 
 namespace {
 
 /// eᵀ P⁻¹ e over one block, on the correlation scale (diagonal scaling does not change it).
-template <Block B>
-double block_nees(const Vector& e, const Matrix& P) {
-  using V = Eigen::Matrix<double, B.dof, 1>;
-  const V d = P.diagonal().template segment<B.dof>(B.idx).cwiseSqrt().cwiseInverse();
-  const V es = d.cwiseProduct(e.template segment<B.dof>(B.idx));
+template <Block B, class V, class M>
+double block_nees(const V& e, const M& P) {
+  using D = Eigen::Matrix<double, B.dof, 1>;
+  const D d = P.diagonal().template segment<B.dof>(B.idx).cwiseSqrt().cwiseInverse();
+  const D es = d.cwiseProduct(e.template segment<B.dof>(B.idx));
   const Eigen::Matrix<double, B.dof, B.dof> C =
       d.asDiagonal() * P.template block<B.dof, B.dof>(B.idx, B.idx) * d.asDiagonal();
   return es.dot(C.ldlt().solve(es));
 }
 
-std::array<double, kNeesChecks> all_nees(const Vector& e, const Matrix& P) {
-  std::array<double, kNeesChecks> out{};
+template <class L>
+std::array<double, kMaxNeesChecks> all_nees(const StateVector<L>& e, const StateMatrix<L>& P) {
+  std::array<double, kMaxNeesChecks> out{};
   out[0] = block_nees<Block{0, L::kSize}>(e, P);
   [&]<std::size_t... I>(std::index_sequence<I...>) { ((out[I + 1] = block_nees<L::blocks[I]>(e, P)), ...); }
   (std::make_index_sequence<L::blocks.size()>{});
@@ -222,21 +235,22 @@ std::array<double, kNeesChecks> all_nees(const Vector& e, const Matrix& P) {
 }
 
 /// The filter's error state against the truth (see the header for the convention).
-Vector error_state(const CalibrationFilter& f, const models::TruthState& truth,
-                   const models::ImuParameters& truth_par) {
-  const Estimate est = f.estimate();
+template <class L>
+StateVector<L> error_state(const CalibrationFilterT<L>& f, const models::TruthState& truth,
+                           const models::ImuParameters& truth_par) {
+  const EstimateT<L> est = f.estimate();
   const nav::NavState& x = f.nav_state();
   const models::ImuParameters& c = est.calibration;
-  Vector e;
+  // the true total drift and bias at this epoch (constant + Gauss–Markov + random walk); every
+  // other calibration state is a constant of the run
+  models::ImuParameters tru = truth_par;
+  tru.gyro_bias = truth.gyro_bias_s;
+  tru.accel_bias = truth.accel_bias_s;
+  StateVector<L> e;
   seg<L::att>(e) = nav::attitude_error(x.q_s_n, truth.q_s_n);
   seg<L::vel>(e) = x.v_n - truth.v_n;
   seg<L::pos>(e) = models::position_difference_enu(x.position, truth.position);
-  seg<L::gyro_bias>(e) = truth.gyro_bias_s - c.gyro_bias;
-  seg<L::accel_bias>(e) = truth.accel_bias_s - c.accel_bias;
-  seg<L::dbeta>(e) =
-      Eigen::Vector2d(truth_par.install.beta_ax - c.install.beta_ax, truth_par.install.beta_ay - c.install.beta_ay);
-  seg<L::lever_y>(e) = (truth_par.lever_arm[1] - c.lever_arm[1]).tail<2>();
-  seg<L::lever_z>(e) = (truth_par.lever_arm[2] - c.lever_arm[2]).tail<2>();
+  e.template tail<L::kCal>() = calibration_residual<L>(tru, c);
   return e - est.error_state;  // the part not yet fed back is the filter's estimate of the error
 }
 
@@ -264,13 +278,15 @@ class Autocorrelation {
 
 /// Turns the error and covariance after the ZUPT of this sample into those before it (see the
 /// header): the gain is K = P⁺Hᵀ R⁻¹, S = R (R − P⁺_vv)⁻¹ R; e⁻ = e⁺ + K r, P⁻ = P⁺ + K S Kᵀ.
-void before_zupt(Vector& e, Matrix& P, const Eigen::Vector3d& r, double r2) {
-  const Eigen::Matrix<double, L::kSize, 3> K = P.middleCols<3>(L::vel.idx) / r2;
+template <class L>
+void before_zupt(StateVector<L>& e, StateMatrix<L>& P, const Eigen::Vector3d& r, double r2) {
+  const Eigen::Matrix<double, L::kSize, 3> K = P.template middleCols<3>(L::vel.idx) / r2;
   const Eigen::Matrix3d S = (r2 * r2) * (r2 * Eigen::Matrix3d::Identity() - blk<L::vel, L::vel>(P)).inverse();
   e += K * r;
   P += K * S * K.transpose();
 }
 
+template <class L>
 RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, std::uint64_t seed) {
   const DrawnRun d = draw_run(setup, seed);
   models::Simulator sim(d.sim);
@@ -279,7 +295,7 @@ RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, st
   x0.q_s_n = nav::perturb_attitude(sim.initial_truth().q_s_n, d.attitude_error);
   x0.v_n = sim.initial_truth().v_n + d.velocity_error;
   x0.position = models::offset_position(sim.initial_truth().position, d.position_error);
-  CalibrationFilter f(setup.filter, x0, sim.initial_sample(), setup.prior, setup.sim.site.position);
+  CalibrationFilterT<L> f(setup.filter, x0, sim.initial_sample(), setup.prior, setup.sim.site.position);
 
   RunTrace tr;
   const std::size_t n_epochs = static_cast<std::size_t>(std::floor(d.sim.duration_s / o.epoch_s + 1e-9));
@@ -318,15 +334,15 @@ RunTrace trace_run(const SimulationSetup& setup, const ConsistencyOptions& o, st
     if (sample.t >= k * o.epoch_s - 1e-9) {
       ++k;
       tr.t.push_back(sample.t);
-      Vector e = error_state(f, truth, d.sim.truth);
-      Matrix P = f.covariance();
-      tr.nees[1].push_back(all_nees(e, P));
+      StateVector<L> e = error_state(f, truth, d.sim.truth);
+      StateMatrix<L> P = f.covariance();
+      tr.nees[1].push_back(all_nees<L>(e, P));
       tr.final_error.assign(e.data(), e.data() + e.size());
-      const Vector sd = P.diagonal().cwiseSqrt();
+      const StateVector<L> sd = P.diagonal().cwiseSqrt();
       tr.final_sigma.assign(sd.data(), sd.data() + sd.size());
       if (zupt_now && st.last_zupt_accepted && !setup.filter.known_position)
-        before_zupt(e, P, st.last_zupt_innovation, r2);
-      tr.nees[0].push_back(all_nees(e, P));
+        before_zupt<L>(e, P, st.last_zupt_innovation, r2);
+      tr.nees[0].push_back(all_nees<L>(e, P));
       tr.nis_t.push_back(st.last_zupt_t);
       tr.nis.push_back(st.last_zupt_nis);
       tr.nis_accepted.push_back(st.last_zupt_accepted);
@@ -376,7 +392,7 @@ void check_consistency_options_impl(const SimulationSetup& setup, const Consiste
                                 num(dt) + " s");
   // resource estimate before allocating: every run keeps a trace of a few numbers per epoch
   const double epochs = std::floor(setup.sim.duration_s / o.epoch_s + 1e-9) * static_cast<double>(o.runs);
-  const double bytes = epochs * ((3.0 + 2.0 * kNeesChecks) * sizeof(double) + 1.0);
+  const double bytes = epochs * ((3.0 + 2.0 * kMaxNeesChecks) * sizeof(double) + 1.0);
   if (bytes > o.max_trace_bytes)
     throw std::invalid_argument("consistency: " + std::to_string(o.runs) + " runs of " + num(setup.sim.duration_s) +
                                 " s at epochs of " + num(o.epoch_s) + " s would keep " +
@@ -404,7 +420,8 @@ std::vector<RunTrace> trace_runs(const SimulationSetup& setup, const Consistency
     for (int i; (i = next++) < n;) {
       const std::size_t si = static_cast<std::size_t>(i);
       try {
-        traces[si] = trace_run(setup, o, o.first_seed + static_cast<std::uint64_t>(runs[si]));
+        const std::uint64_t seed = o.first_seed + static_cast<std::uint64_t>(runs[si]);
+        traces[si] = with_layout(setup.filter.layout, [&]<class L>(L) { return trace_run<L>(setup, o, seed); });
       } catch (...) {
         const std::lock_guard lock(mutex);
         if (!error) error = std::current_exception();
@@ -432,10 +449,10 @@ namespace {
 /// (accumulated in run order).
 void time_mean_spread(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r,
                       std::size_t a) {
-  const std::size_t n = traces.size(), ne = r.t.size(), nc = static_cast<std::size_t>(kNeesChecks);
+  const std::size_t n = traces.size(), ne = r.t.size(), nc = static_cast<std::size_t>(r.checks);
   NeesSeries& ns = r.nees[a];
-  std::vector<std::array<double, kNeesChecks>> m(n);  // per run: the time-mean
-  std::vector<std::array<double, kNeesChecks>> sq(ne);  // per epoch: Σ_j (NEES_j − ANEES)²
+  std::vector<std::array<double, kMaxNeesChecks>> m(n);  // per run: the time-mean
+  std::vector<std::array<double, kMaxNeesChecks>> sq(ne);  // per epoch: Σ_j (NEES_j − ANEES)²
   std::size_t used = 0;
   for (std::size_t j = 0; j < n; ++j) {
     m[j].fill(0.0);
@@ -457,7 +474,7 @@ void time_mean_spread(const std::vector<RunTrace>& traces, const ConsistencyOpti
     for (std::size_t j = 0; j < n; ++j) var += (m[j][c] - mean) * (m[j][c] - mean) / static_cast<double>(n - 1);
     for (std::size_t k = 0; k < ne; ++k)
       if (r.t[k] >= o.skip_s) pooled += sq[k][c] / static_cast<double>(n - 1) / static_cast<double>(used);
-    const double dof = nees_check_dof(static_cast<int>(c));
+    const double dof = nees_check_dof(r.layout, static_cast<int>(c));
     ns.mean_se[c] = std::sqrt(var / static_cast<double>(n));
     ns.mean_band[c] = {dof - t * ns.mean_se[c], dof + t * ns.mean_se[c]};
     ns.keff[c] = var > 0.0 ? std::min(static_cast<double>(used), pooled / var) : static_cast<double>(used);
@@ -468,9 +485,9 @@ void time_mean_spread(const std::vector<RunTrace>& traces, const ConsistencyOpti
 void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& o, ConsistencyResult& r) {
   const int n = r.runs;
   const std::size_t ne = r.t.size();
-  for (int c = 0; c < kNeesChecks; ++c) {
-    r.nees_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(c), o.confidence);
-    r.last_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(c), o.final_confidence);
+  for (int c = 0; c < r.checks; ++c) {
+    r.nees_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(r.layout, c), o.confidence);
+    r.last_bounds[static_cast<std::size_t>(c)] = average_chi2_bounds(n, nees_check_dof(r.layout, c), o.final_confidence);
   }
   for (std::size_t a = 0; a < 2; ++a) {
     NeesSeries& ns = r.nees[a];
@@ -478,10 +495,10 @@ void reduce_nees(const std::vector<RunTrace>& traces, const ConsistencyOptions& 
     for (const RunTrace& tr : traces) {
       if (tr.t.size() != ne) throw std::logic_error("consistency: runs with different epoch grids");
       for (std::size_t k = 0; k < ne; ++k)
-        for (std::size_t c = 0; c < static_cast<std::size_t>(kNeesChecks); ++c) ns.anees[k][c] += tr.nees[a][k][c] / n;
+        for (std::size_t c = 0; c < static_cast<std::size_t>(r.checks); ++c) ns.anees[k][c] += tr.nees[a][k][c] / n;
     }
     time_mean_spread(traces, o, r, a);
-    for (std::size_t c = 0; c < static_cast<std::size_t>(kNeesChecks); ++c) {
+    for (std::size_t c = 0; c < static_cast<std::size_t>(r.checks); ++c) {
       Tally tally;
       for (std::size_t k = 0; k < ne; ++k)
         if (r.t[k] >= o.skip_s) tally.add(ns.anees[k][c], r.nees_bounds[c]);
@@ -552,11 +569,13 @@ ConsistencyResult reduce_consistency(const SimulationSetup& setup, const Consist
                                 std::to_string(o.runs) + " runs");
   // reduce in run order: independent of the number of threads and processes
   ConsistencyResult r;
+  r.layout = setup.filter.layout;
+  r.checks = nees_check_count(r.layout);
   r.runs = o.runs;
   r.confidence = o.confidence;
   r.final_confidence = o.final_confidence;
   r.t = traces.front().t;
-  for (int c = 0; c < kNeesChecks; ++c) r.test[static_cast<std::size_t>(c)] = nees_check_test(c, setup.filter);
+  for (int c = 0; c < r.checks; ++c) r.test[static_cast<std::size_t>(c)] = nees_check_test(c, setup.filter);
   reduce_nees(traces, o, r);
   for (const RunTrace& tr : traces) {
     r.health_failures += tr.health_failures;
@@ -564,8 +583,9 @@ ConsistencyResult reduce_consistency(const SimulationSetup& setup, const Consist
   }
   reduce_nis(traces, o, r);
   reduce_whiteness(traces, o, r);
-  r.final_rms_error.assign(static_cast<std::size_t>(L::kSize), 0.0);
-  r.final_rms_sigma.assign(static_cast<std::size_t>(L::kSize), 0.0);
+  const auto size = static_cast<std::size_t>(nees_check_dof(r.layout, 0));
+  r.final_rms_error.assign(size, 0.0);
+  r.final_rms_sigma.assign(size, 0.0);
   for (const RunTrace& tr : traces)
     for (std::size_t i = 0; i < r.final_rms_error.size() && i < tr.final_error.size(); ++i) {
       r.final_rms_error[i] += tr.final_error[i] * tr.final_error[i] / o.runs;
@@ -644,7 +664,7 @@ class ByteReader {
 std::vector<char> pack_trace(const RunTrace& tr) {
   ByteWriter w;
   w.put(kTraceMagic);
-  w.put(static_cast<std::uint64_t>(kNeesChecks));
+  w.put(static_cast<std::uint64_t>(kMaxNeesChecks));
   for (const auto& v : tr.nees) w.put_vector(v);
   w.put_vector(tr.t);
   w.put_vector(tr.nis_t);
@@ -663,10 +683,10 @@ std::vector<char> pack_trace(const RunTrace& tr) {
 
 RunTrace unpack_trace(const char* data, std::size_t size) {
   ByteReader r(data, size);
-  if (r.get<std::uint64_t>() != kTraceMagic || r.get<std::uint64_t>() != static_cast<std::uint64_t>(kNeesChecks))
+  if (r.get<std::uint64_t>() != kTraceMagic || r.get<std::uint64_t>() != static_cast<std::uint64_t>(kMaxNeesChecks))
     ByteReader::fail();
   RunTrace tr;
-  for (auto& v : tr.nees) v = r.get_vector<std::array<double, kNeesChecks>>();
+  for (auto& v : tr.nees) v = r.get_vector<std::array<double, kMaxNeesChecks>>();
   tr.t = r.get_vector<double>();
   tr.nis_t = r.get_vector<double>();
   tr.nis = r.get_vector<double>();

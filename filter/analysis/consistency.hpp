@@ -79,10 +79,14 @@ struct DrawnRun {
 /// stationary distribution (σ_GM), so the constant part is drawn with √(σ₀² − σ_GM²).
 DrawnRun draw_run(const SimulationSetup& setup, std::uint64_t seed);
 
-/// NEES checks: 0 = the whole state, 1 + b = block b of DefaultLayout.
-inline constexpr int kNeesChecks = 1 + static_cast<int>(DefaultLayout::blocks.size());
-std::string_view nees_check_name(int check);  ///< "state", then DefaultLayout::block_names
-int nees_check_dof(int check);
+/// NEES checks of a layout: 0 = the whole state, 1 + b = block b of the layout. Traces and
+/// results hold room for the largest layout (kMaxNeesChecks); a result uses its first `checks`.
+inline constexpr int kMaxNeesChecks = 1 + static_cast<int>(FullGyroScaleLayout::blocks.size());
+static_assert(PaperLayout::blocks.size() <= FullGyroScaleLayout::blocks.size() &&
+              FullLayout::blocks.size() <= FullGyroScaleLayout::blocks.size());
+int nees_check_count(LayoutKind layout);                          ///< 1 + the layout's blocks
+std::string_view nees_check_name(LayoutKind layout, int check);  ///< "state", then the block names
+int nees_check_dof(LayoutKind layout, int check);
 
 /// Which test judges a NEES check. The per-epoch fraction inside the bounds is a fair test only if
 /// the check's error decorrelates within the run: the fraction is then an average over many
@@ -106,8 +110,8 @@ int nees_check_dof(int check);
 ///    runs' own time-means): the time correlation within a run is in that spread, whatever it is.
 enum class NeesTest { PerEpoch = 0, RandomConstant = 1, Slow = 2 };
 
-/// The model part of the rule: RandomConstant if a state of `check` has zero process noise under
-/// filter `cfg` (from the filter's continuous_noise), else PerEpoch.
+/// The model part of the rule: RandomConstant if a state of `check` (of the layout cfg.layout) has
+/// zero process noise under filter `cfg` (from the filter's continuous_noise), else PerEpoch.
 NeesTest nees_check_test(int check, const FilterConfig& cfg);
 std::string_view nees_test_name(NeesTest t);  ///< "epochs", "constant", "slow"
 
@@ -139,26 +143,28 @@ enum class NeesAt { Prior = 0, Posterior = 1 };
 
 /// Average NEES of one evaluation point over the grid.
 struct NeesSeries {
-  std::vector<std::array<double, kNeesChecks>> anees;  ///< average over the runs, per epoch and check
+  std::vector<std::array<double, kMaxNeesChecks>> anees;  ///< average over the runs, per epoch and check
   /// Over the epochs t ≥ skip_s: fraction inside the bounds, below, above; time-mean of the ANEES.
-  std::array<double, kNeesChecks> inside{}, below{}, above{}, mean{};
-  std::array<double, kNeesChecks> last{};  ///< the ANEES at the last epoch
+  std::array<double, kMaxNeesChecks> inside{}, below{}, above{}, mean{};
+  std::array<double, kMaxNeesChecks> last{};  ///< the ANEES at the last epoch
   /// From the runs' own time-means m_j of the NEES over t ≥ skip_s (independent across runs, so
   /// their spread holds every time correlation within a run): standard error sd_j(m_j)/√N of
   /// `mean`; the band dof ± t_{N−1}((1 + final_confidence)/2)·mean_se; and K_eff = the pooled
   /// per-epoch variance of the NEES across the runs / var_j(m_j), the effective number of
   /// independent epochs per run (1 for a frozen error, the number of epochs for a white one).
-  std::array<double, kNeesChecks> mean_se{}, keff{};
-  std::array<Interval, kNeesChecks> mean_band{};
+  std::array<double, kMaxNeesChecks> mean_se{}, keff{};
+  std::array<Interval, kMaxNeesChecks> mean_band{};
 };
 
 struct ConsistencyResult {
+  LayoutKind layout = LayoutKind::Paper;  ///< the filter's (SimulationSetup::filter.layout)
+  int checks = 0;                         ///< nees_check_count(layout): the entries used below
   int runs = 0;
   double confidence = 0.0, final_confidence = 0.0;  ///< the options'
   std::vector<double> t;  ///< the epoch grid, s
-  std::array<Interval, kNeesChecks> nees_bounds{};  ///< per epoch, `confidence`
-  std::array<Interval, kNeesChecks> last_bounds{};  ///< of the last epoch, `final_confidence`
-  std::array<NeesTest, kNeesChecks> test{};         ///< nees_check_test of every check
+  std::array<Interval, kMaxNeesChecks> nees_bounds{};  ///< per epoch, `confidence`
+  std::array<Interval, kMaxNeesChecks> last_bounds{};  ///< of the last epoch, `final_confidence`
+  std::array<NeesTest, kMaxNeesChecks> test{};         ///< nees_check_test of every check
   std::array<NeesSeries, 2> nees;  ///< [NeesAt]
   const NeesSeries& at(NeesAt a) const { return nees[static_cast<std::size_t>(a)]; }
 
@@ -194,7 +200,7 @@ bool nees_check_passes(const ConsistencyResult& r, NeesAt at, int check, double 
 /// What one run leaves for the reduction: per grid epoch the NEES of every check (before and
 /// after the ZUPT), the last ZUPT's time, NIS and acceptance; the whiteness autocorrelations.
 struct RunTrace {
-  std::array<std::vector<std::array<double, kNeesChecks>>, 2> nees;  ///< [NeesAt], per epoch
+  std::array<std::vector<std::array<double, kMaxNeesChecks>>, 2> nees;  ///< [NeesAt], per epoch
   std::vector<double> t, nis_t, nis;                                 ///< s, s, 1
   std::vector<char> nis_accepted;
   std::vector<Eigen::Vector3d> rho;  ///< lags 1..L, per ZUPT axis

@@ -64,10 +64,12 @@ double truth_equivalent(const models::ImuNoise& n, TuneParam p, double base_velo
 
 double log_likelihood(const TuningRun& run, FilterConfig cfg) {
   cfg.gate_chi2 = 0.0;  // smooth objective: every ZUPT counts
-  CalibrationFilter f(cfg, run.initial, run.first, run.prior, run.site);
-  for (const models::ImuSample& s : run.samples) push_or_throw(f, s);
-  const double ll = f.stats().log_likelihood;
-  return f.stats().health_failures == 0 && std::isfinite(ll) ? ll : -std::numeric_limits<double>::infinity();
+  return with_layout(cfg.layout, [&]<class L>(L) {
+    CalibrationFilterT<L> f(cfg, run.initial, run.first, run.prior, run.site);
+    for (const models::ImuSample& s : run.samples) push_or_throw(f, s);
+    const double ll = f.stats().log_likelihood;
+    return f.stats().health_failures == 0 && std::isfinite(ll) ? ll : -std::numeric_limits<double>::infinity();
+  });
 }
 
 void add_base_velocity_noise(std::vector<models::ImuSample>& samples, const std::vector<Eigen::Quaterniond>& q_s_n,

@@ -1,6 +1,7 @@
 #include "filter/offline/paper_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -79,32 +80,37 @@ models::ImuParameters FitResult::corrected(const models::ImuParameters& prior) c
 
 std::vector<CalibrationRow> fit_table(const FitResult& r, const models::ImuParameters& prior,
                                       const std::optional<CalibrationTruth>& truth) {
-  using L = DefaultLayout;
+  using L = DefaultLayout;  // the fit's quantities are states of the paper layout, found by descriptor
   std::optional<CalibrationVector> tru;
   if (truth) tru = true_residual(*truth, prior);
   std::vector<CalibrationRow> rows;
   const auto add = [&](std::string name, const char* unit, double value, double sigma, double scale,
                        std::optional<double> t, bool angle = false) {
     rows.push_back({std::move(name), unit, t ? std::optional<double>(*t / scale) : std::nullopt, value / scale,
-                    sigma / scale, angle});
+                    sigma / scale, angle, std::nullopt});
   };
-  const auto true_at = [&](int i) { return tru ? std::optional<double>((*tru)[i - L::kNav]) : std::nullopt; };
-  const auto name = [](int i) { return std::string(L::state_names[static_cast<std::size_t>(i)]); };
-  add(name(L::dbeta.idx), "arcsec", r.dbeta_ax, r.sigma_dbeta_ax, units::kArcsecToRad, true_at(L::dbeta.idx));
-  add(name(L::dbeta.idx + 1), "arcsec", r.dbeta_ay, r.sigma_dbeta_ay, units::kArcsecToRad, true_at(L::dbeta.idx + 1));
-  for (int i = 0; i < 4; ++i)
-    add(name(L::lever_y.idx + i), "mm", r.lever[i], r.sigma_lever()[i], units::kMmToM, true_at(L::lever_y.idx + i));
+  const auto true_at = [&](int k) { return tru ? std::optional<double>((*tru)[k]) : std::nullopt; };
+  const auto name = [](int k) { return std::string(L::state_names[static_cast<std::size_t>(L::kNav + k)]); };
+  const int kbx = cal_index<L>(Quantity::InstallAngle, 0), kby = cal_index<L>(Quantity::InstallAngle, 1);
+  // FitResult::lever: (r_y·e_y, r_y·e_z, r_z·e_y, r_z·e_z)
+  const std::array<int, 4> kl{cal_index<L>(Quantity::LeverArm, 1, 1), cal_index<L>(Quantity::LeverArm, 1, 2),
+                              cal_index<L>(Quantity::LeverArm, 2, 1), cal_index<L>(Quantity::LeverArm, 2, 2)};
+  const int kbz = cal_index<L>(Quantity::AccelBias, 2);
+  add(name(kbx), "arcsec", r.dbeta_ax, r.sigma_dbeta_ax, units::kArcsecToRad, true_at(kbx));
+  add(name(kby), "arcsec", r.dbeta_ay, r.sigma_dbeta_ay, units::kArcsecToRad, true_at(kby));
+  for (std::size_t i = 0; i < 4; ++i)
+    add(name(kl[i]), "mm", r.lever[static_cast<Eigen::Index>(i)], r.sigma_lever()[static_cast<Eigen::Index>(i)],
+        units::kMmToM, true_at(kl[i]));
   for (const LeverArm which : {LeverArm::Y, LeverArm::Z}) {
     const bool y = which == LeverArm::Y;
     const PolarLeverArm& e = y ? r.polar_y : r.polar_z;
     std::optional<PolarLeverArm> t;
-    if (tru) t = to_polar(which, tru->segment<2>((y ? L::lever_y.idx : L::lever_z.idx) - L::kNav));
+    if (tru) t = to_polar(which, Eigen::Vector2d((*tru)[kl[y ? 0 : 2]], (*tru)[kl[y ? 1 : 3]]));
     add(y ? "R_ay" : "R_az", "mm", e.R, e.sigma_R, units::kMmToM, t ? std::optional(t->R) : std::nullopt);
     add(y ? "theta_ay" : "theta_az", "deg", e.theta, e.sigma_theta, units::kDegToRad, t ? std::optional(t->theta) : std::nullopt,
         true);
   }
-  add(name(L::accel_bias.idx + 2), "ug", r.bias_z, r.sigma_bias_z, units::kMicroGToMPerS2,
-      true_at(L::accel_bias.idx + 2));
+  add(name(kbz), "ug", r.bias_z, r.sigma_bias_z, units::kMicroGToMPerS2, true_at(kbz));
   return rows;
 }
 

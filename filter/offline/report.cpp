@@ -12,16 +12,6 @@ namespace {
 
 constexpr double kSigmaUniformAngle = std::numbers::pi / std::numbers::sqrt3;  // σ of an angle uniform on the circle
 
-/// Index inside the calibration vector of layout L of the state {q, i, j}; −1 if L has none.
-template <class L>
-constexpr int cal_index(Quantity q, int i, int j = 0) {
-  for (int k = 0; k < L::kCal; ++k) {
-    const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
-    if (s.q == q && s.i == i && (s.j == j || q == Quantity::GyroBias || q == Quantity::AccelBias || q == Quantity::InstallAngle))
-      return k;
-  }
-  return -1;
-}
 
 /// (R cos θ, R sin θ) = M r for the lever arm of `which` (a signed permutation, M⁻¹ = Mᵀ).
 Eigen::Matrix2d polar_map(LeverArm which) {
@@ -83,7 +73,8 @@ std::optional<double> CalibrationRow::error() const {
 template <class L>
 std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, const StateMatrix<L>& P,
                                               const models::ImuParameters& prior,
-                                              const std::optional<CalibrationTruth>& truth) {
+                                              const std::optional<CalibrationTruth>& truth,
+                                              const InitialSigma* initial) {
   using Cal = CalibrationVectorT<L>;
   const Cal est = estimated_residual(estimate, prior);
   const Cal sigma = estimate.sigma.template tail<L::kCal>();
@@ -93,7 +84,10 @@ std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, cons
   std::vector<CalibrationRow> rows;
   const auto add = [&](std::string name, const char* unit, int k, double scale) {
     rows.push_back({std::move(name), unit, tru ? std::optional<double>((*tru)[k] / scale) : std::nullopt,
-                    est[k] / scale, sigma[k] / scale, false});
+                    est[k] / scale, sigma[k] / scale, false,
+                    initial != nullptr ? std::optional<double>(
+                                             initial_sigma(*initial, L::cal_states[static_cast<std::size_t>(k)]) / scale)
+                                       : std::nullopt});
   };
   for (int k = 6; k < L::kCal; ++k) {  // every state but the six biases (common_head<L>)
     const ReportUnit u = report_unit(L::cal_states[static_cast<std::size_t>(k)]);
@@ -110,9 +104,9 @@ std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, cons
     std::optional<PolarLeverArm> t;
     if (tru) t = to_polar(which, Eigen::Vector2d((*tru)[ky], (*tru)[kz]));
     rows.push_back({std::string("R_") + suffix, "mm", t ? std::optional<double>(t->R / units::kMmToM) : std::nullopt, e.R / units::kMmToM,
-                    e.sigma_R / units::kMmToM, false});
+                    e.sigma_R / units::kMmToM, false, std::nullopt});
     rows.push_back({std::string("theta_") + suffix, "deg", t ? std::optional<double>(t->theta / units::kDegToRad) : std::nullopt,
-                    e.theta / units::kDegToRad, e.sigma_theta / units::kDegToRad, true});
+                    e.theta / units::kDegToRad, e.sigma_theta / units::kDegToRad, true, std::nullopt});
   };
   add_polar(LeverArm::Y, "ay", 1);
   add_polar(LeverArm::Z, "az", 2);
@@ -129,7 +123,8 @@ std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, cons
   template CalibrationVectorT<Lay> true_residual<Lay>(const CalibrationTruth&, const models::ImuParameters&);    \
   template std::vector<CalibrationRow> calibration_table<Lay>(const EstimateT<Lay>&, const StateMatrix<Lay>&,    \
                                                               const models::ImuParameters&,                     \
-                                                              const std::optional<CalibrationTruth>&);
+                                                              const std::optional<CalibrationTruth>&,          \
+                                                              const InitialSigma*);
 RINS_REPORT_LAYOUT(PaperLayout)
 RINS_REPORT_LAYOUT(FullLayout)
 RINS_REPORT_LAYOUT(FullGyroScaleLayout)

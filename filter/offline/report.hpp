@@ -59,6 +59,10 @@ struct CalibrationRow {
   double estimate = 0.0;        ///< estimated residual
   double sigma = 0.0;           ///< 1σ
   bool angle = false;           ///< an angle in degrees: errors wrap to (−180, 180]
+  /// The filter's initial 1σ of the state, when the table was given it (rows of the states only,
+  /// not the polar forms): σ/σ₀ says how much the run informed the state (analysis/observability.hpp
+  /// classifies it).
+  std::optional<double> sigma0;
 
   /// estimate − truth (wrapped for angles); empty without a truth.
   std::optional<double> error() const;
@@ -69,11 +73,13 @@ struct CalibrationRow {
 /// paper layout dbeta_ax, dbeta_ay, lever_y_y, lever_y_z, lever_z_y, lever_z_z. Then the polar
 /// forms R_ay [mm], theta_ay [deg], R_az [mm], theta_az [deg] (of the (y, z) components of the y
 /// and z accelerometers' lever arms); gyro_drift_x,y,z [deg/h]; accel_bias_x,y,z [ug]. `P`: the
-/// filter's covariance (its calibration blocks give the σ).
+/// filter's covariance (its calibration blocks give the σ). `initial`: the filter's initial σ,
+/// which fills CalibrationRow::sigma0 (nullptr: left empty).
 template <class L = DefaultLayout>
 std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, const StateMatrix<L>& P,
                                               const models::ImuParameters& prior,
-                                              const std::optional<CalibrationTruth>& truth = std::nullopt);
+                                              const std::optional<CalibrationTruth>& truth = std::nullopt,
+                                              const InitialSigma* initial = nullptr);
 
 /// Report unit of a calibration state: its name and the SI value of one unit.
 struct ReportUnit {

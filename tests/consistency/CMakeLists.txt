@@ -36,9 +36,9 @@ rins_consistency_cli(cli_observability_missing 2 "rins: error: no_such.yaml: con
   observability --config no_such.yaml --out ${RINS_CONS_OUT}/observability_missing)
 
 # `rins consistency` with its defaults (50 runs of 1 h, every check gated; 48-56 s each alone on
-# this 2-core machine) on every shipped scenario of the 21-state layout (issue 9, test 7). Not on
-# zhang2015-full-size-effect, whose truth the paper layout does not fit (it needs `layout: full`).
-foreach(scenario zhang2015 zhang2015-x-locked sixteen-position)
+# this 2-core machine) on every shipped scenario (issue 9, test 7); zhang2015-full-size-effect runs
+# its shipped `layout: full`, whose NEES checks are that layout's blocks.
+foreach(scenario zhang2015 zhang2015-x-locked sixteen-position zhang2015-full-size-effect)
   rins_consistency_cli(cli_consistency_shipped_${scenario} 0 "consistent: every gated check passes"
     consistency --config config/${scenario}.yaml --out ${RINS_CONS_OUT}/shipped_${scenario})
   set_tests_properties(cli_consistency_shipped_${scenario} PROPERTIES LABELS long)

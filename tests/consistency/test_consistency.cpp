@@ -14,6 +14,7 @@ namespace {
 
 using filter::NeesAt;
 using L = filter::DefaultLayout;
+constexpr filter::LayoutKind kPaper = filter::LayoutKind::Paper;
 
 filter::SimulationSetup setup_of(const config::Scenario& s) { return {s.sim, s.prior, s.filter}; }
 
@@ -60,8 +61,8 @@ TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
   using T = filter::NeesTest;
   auto test = [&](int c) { return filter::nees_check_test(c, setup.filter); };
   // shipped: dbeta_rw = lever_arm_rw = 0; the whole state contains them
-  for (int c : {0, 6, 7, 8}) EXPECT_EQ(test(c), T::RandomConstant) << filter::nees_check_name(c);
-  for (int c : {1, 2, 3, 4, 5}) EXPECT_EQ(test(c), T::PerEpoch) << filter::nees_check_name(c);
+  for (int c : {0, 6, 7, 8}) EXPECT_EQ(test(c), T::RandomConstant) << filter::nees_check_name(kPaper, c);
+  for (int c : {1, 2, 3, 4, 5}) EXPECT_EQ(test(c), T::PerEpoch) << filter::nees_check_name(kPaper, c);
   setup.filter.noise.dbeta_rw = 1e-9;
   EXPECT_EQ(test(6), T::PerEpoch);
   EXPECT_EQ(test(0), T::RandomConstant);  // the lever arms still are constants
@@ -76,8 +77,8 @@ TEST(Consistency, RandomConstantChecksAreThoseWithZeroProcessNoise) {
   r.test = {};
   r.test[6] = T::RandomConstant;
   for (int c : {1, 6}) {
-    r.nees_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.95);
-    r.last_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(c), 0.99);
+    r.nees_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(kPaper, c), 0.95);
+    r.last_bounds[c] = filter::average_chi2_bounds(50, filter::nees_check_dof(kPaper, c), 0.99);
   }
   r.confidence = 0.95;
   filter::NeesSeries& ns = r.nees[0];
@@ -186,10 +187,10 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
       "[measured] 50 x 1 h Monte Carlo in %.1f s wall time; fraction of epochs inside the 95 %% bounds "
       "(time-mean ANEES / dof; after-ZUPT mean):\n",
       r.wall_s);
-  for (int c = 0; c < filter::kNeesChecks; ++c) {
+  for (int c = 0; c < filter::nees_check_count(kPaper); ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    std::printf("[measured]   %-12s %.3f  (mean %.3f / %d; after the ZUPT %.3f)\n", filter::nees_check_name(c).data(),
-                prior.inside[ci], prior.mean[ci], filter::nees_check_dof(c), post.mean[ci]);
+    std::printf("[measured]   %-12s %.3f  (mean %.3f / %d; after the ZUPT %.3f)\n", filter::nees_check_name(kPaper, c).data(),
+                prior.inside[ci], prior.mean[ci], filter::nees_check_dof(kPaper, c), post.mean[ci]);
   }
   std::printf(
       "[measured]   NIS %.3f inside (mean %.3f, %zu grid epochs left out for a gated ZUPT); whiteness %.3f inside "
@@ -200,7 +201,7 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
   // The criterion (≥ 90 % of the epochs inside) for the checks whose NEES decorrelates
   // within the run (states driven by process noise) and for the NIS.
   for (int c : {1, 2, 4, 5})  // attitude, velocity, gyro_bias, accel_bias
-    EXPECT_GE(prior.inside[static_cast<std::size_t>(c)], 0.9) << filter::nees_check_name(c);
+    EXPECT_GE(prior.inside[static_cast<std::size_t>(c)], 0.9) << filter::nees_check_name(kPaper, c);
   EXPECT_GE(r.nis_inside, 0.9);
   EXPECT_GE(r.whiteness_inside, 0.9);
   // Random constants (Δβ, lever arms: informed only around the X flips) and the unobservable
@@ -212,15 +213,15 @@ TEST(Consistency, TunedFilterIsConsistentOverFiftyRuns) {
   // block stayed within 10 % of its dof. For them and for the whole state the check is the
   // time-mean ANEES inside the per-epoch bounds (valid and conservative: the time-mean varies
   // less than one epoch's ANEES).
-  for (int c = 0; c < filter::kNeesChecks; ++c) {
+  for (int c = 0; c < filter::nees_check_count(kPaper); ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    EXPECT_TRUE(r.nees_bounds[ci].contains(prior.mean[ci])) << filter::nees_check_name(c) << " " << prior.mean[ci];
+    EXPECT_TRUE(r.nees_bounds[ci].contains(prior.mean[ci])) << filter::nees_check_name(kPaper, c) << " " << prior.mean[ci];
   }
   // ... and every check passes the test `rins consistency` gives it (filter::NeesTest): the
   // random constants and the whole state on the last epoch's ANEES and the time-mean
-  for (int c = 0; c < filter::kNeesChecks; ++c)
+  for (int c = 0; c < filter::nees_check_count(kPaper); ++c)
     EXPECT_TRUE(filter::nees_check_passes(r, NeesAt::Prior, c, 0.9))
-        << filter::nees_check_name(c) << " last " << prior.last[static_cast<std::size_t>(c)];
+        << filter::nees_check_name(kPaper, c) << " last " << prior.last[static_cast<std::size_t>(c)];
   // after the update the velocity is far better than P⁺ ≈ R says: the noise-free ZUPT
   EXPECT_LT(post.mean[2], 0.1 * prior.mean[2]);
 }
@@ -245,9 +246,9 @@ TEST(Consistency, ZuptsAtEverySampleStayConsistentThroughTheFlips) {
               "dbeta %.2f; whiteness %.3f inside; without the skip rule: state %.1f, lever y %.1f, lever z %.1f, "
               "whiteness %.3f\n",
               p[0], p[7], p[8], p[6], r.whiteness_inside, q[0], q[7], q[8], no_skip.whiteness_inside);
-  for (int c = 0; c < filter::kNeesChecks; ++c) {
+  for (int c = 0; c < filter::nees_check_count(kPaper); ++c) {
     const std::size_t ci = static_cast<std::size_t>(c);
-    EXPECT_TRUE(r.nees_bounds[ci].contains(p[ci])) << filter::nees_check_name(c) << " " << p[ci];
+    EXPECT_TRUE(r.nees_bounds[ci].contains(p[ci])) << filter::nees_check_name(kPaper, c) << " " << p[ci];
   }
   EXPECT_GE(r.nis_inside, 0.9);
   EXPECT_GT(std::max(q[7], q[8]), r.nees_bounds[7].upper);  // the failure the rule removes

@@ -23,6 +23,7 @@
 
 #include "filter/analysis/observability.hpp"
 #include "filter/calibration_filter.hpp"
+#include "filter/engine.hpp"
 #include "filter/layout_ops.hpp"
 #include "support/run_support.hpp"
 
@@ -101,7 +102,9 @@ TEST(FullLayout, MeetsTheTargetsOnTheFullSizeEffect) {
                 : !reachable  ? "sigma above the target: within 3 sigma"
                               : "target");
     EXPECT_LE(std::abs(err[k]), 3.0 * r.final.sigma[i]) << name;
-    if (target > 0.0 && observable && reachable) EXPECT_LE(std::abs(err[k]), target) << name << " sigma " << r.final.sigma[i];
+    if (target > 0.0 && observable && reachable) {
+      EXPECT_LE(std::abs(err[k]), target) << name << " sigma " << r.final.sigma[i];
+    }
   }
   const auto corr = [&](int a, int b) { return r.P(a, b) / std::sqrt(r.P(a, a) * r.P(b, b)); };
   std::printf("[measured] correlation of accel_bias_x and lever_x_x at the end: %+.3f\n",
@@ -120,6 +123,52 @@ TEST(FullLayout, TwentySeedsStayInsideTwoSigma) {
   }
   std::printf("[measured] full layout, 20 seeds: %d of %d calibration-state errors inside 2 sigma (%.1f %%)\n", inside,
               total, 100.0 * inside / total);
+  EXPECT_GE(inside, static_cast<int>(std::ceil(0.9 * total)));
+}
+
+// Issue 9, test 4: the paper-like scenario (its truth inside the 21 states) under the full
+// layout: the paper's targets on Δβ and the four lever-arm components about X (seed 1, as in
+// test_calibration_accuracy.cpp), every extra state within 3σ, and on each of 20 seeds the model
+// verdict says the model fits (no false alarm from the seven states the data do not need) and
+// ≥ 90 % of the calibration errors are inside 2σ.
+TEST(FullLayout, PaperScenarioMeetsTodaysTargetsAndFitsOnEverySeed) {
+  config::Scenario s = load_shipped("zhang2015");
+  s.filter.layout = filter::LayoutKind::Full;
+  int inside = 0, total = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    s.sim.seed = seed;
+    const FullRun r = run_full(s);
+    const auto err = errors(r, s.sim.truth);
+    const filter::ModelVerdict v = filter::model_verdict(r.stats, s.filter.gate_chi2);
+    std::printf("[measured] zhang2015 under layout full, seed %llu: model %s, NIS mean %.4f (band %.4f..%.4f), "
+                "%.3f %% gated\n",
+                static_cast<unsigned long long>(seed), filter::to_string(v.fit), v.nis_mean, v.nis_low, v.nis_high,
+                100.0 * v.rejected_fraction);
+    EXPECT_EQ(v.fit, filter::ModelVerdict::Fit::Fits) << "seed " << seed << ": " << v.reason;
+    EXPECT_EQ(r.stats.health_failures, 0u) << "seed " << seed;
+    for (int k = 0; k < L::kCal; ++k, ++total) inside += std::abs(err[k]) <= 2.0 * r.final.sigma[L::kNav + k];
+    if (seed != 1) continue;
+    for (int k = 0; k < L::kCal; ++k) {
+      const filter::CalState& c = L::cal_states[static_cast<std::size_t>(k)];
+      const int i = L::kNav + k;
+      const std::string name(L::state_names[static_cast<std::size_t>(i)]);
+      EXPECT_LE(std::abs(err[k]), 3.0 * r.final.sigma[i]) << name;
+      const bool paper_dbeta = c.q == filter::Quantity::InstallAngle && c.i < 2;
+      const bool paper_lever = c.q == filter::Quantity::LeverArm && c.i > 0 && c.j > 0;
+      std::printf("  %-14s %+10.4g %10.4g%s\n", name.c_str(), err[k], r.final.sigma[i],
+                  paper_dbeta || paper_lever ? "  (paper target)" : "");
+      if (paper_dbeta) {
+        EXPECT_LE(std::abs(err[k]), 0.1 * units::kArcsecToRad) << name;
+        EXPECT_LE(3.0 * r.final.sigma[i], 0.3 * units::kArcsecToRad) << name;
+      }
+      if (paper_lever) {
+        EXPECT_LE(std::abs(err[k]), 0.3 * units::kMmToM) << name;
+        EXPECT_LE(3.0 * r.final.sigma[i], 1.0 * units::kMmToM) << name;
+      }
+    }
+  }
+  std::printf("[measured] zhang2015 under layout full, 20 seeds: %d of %d calibration-state errors inside 2 sigma "
+              "(%.1f %%)\n", inside, total, 100.0 * inside / total);
   EXPECT_GE(inside, static_cast<int>(std::ceil(0.9 * total)));
 }
 
