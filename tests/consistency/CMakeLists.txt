@@ -19,6 +19,14 @@ rins_consistency_cli(cli_consistency_mistuned 3 "INCONSISTENT: .*attitude"
   consistency --runs 10 --duration-s 600 --zupt-sigma-mm-s 0.001 --noise-scale 0.1 --out ${RINS_CONS_OUT}/mistuned)
 rins_consistency_cli(cli_consistency_files 0 "nees\\.csv"
   consistency --runs 2 --duration-s 120 --skip-s 10 --gate-blocks none --out ${RINS_CONS_OUT}/files)
+# another layout: its blocks are the checks (and the gate's names), in the table and nees.csv
+rins_consistency_cli(cli_consistency_full_layout 0 "lever_arm_x +2 +[0-9.]+ "
+  consistency --layout full --runs 2 --duration-s 120 --skip-s 10 --gate-blocks installation,lever_arm_x
+  --out ${RINS_CONS_OUT}/full_layout)
+rins_consistency_cli(cli_consistency_gate_other_layout 2 "unknown check 'installation' of layout paper"
+  consistency --runs 2 --duration-s 120 --skip-s 10 --gate-blocks installation --out ${RINS_CONS_OUT}/gate_paper)
+rins_consistency_cli(cli_tune_full_layout 0 "tuning 2 parameters over"
+  tune --layout full --duration-s 300 --params arw,vrw --max-evals 6 --no-hessian --out ${RINS_CONS_OUT}/tune_full)
 add_test(NAME cli_consistency_csv_header
   COMMAND grep -q "^t,state,state_post,state_lower,state_upper,attitude," ${RINS_CONS_OUT}/files/nees.csv)
 set_tests_properties(cli_consistency_files PROPERTIES FIXTURES_SETUP rins_cons_files)
