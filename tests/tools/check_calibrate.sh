@@ -23,8 +23,10 @@ has "^parameter +truth +online +±3σ +smoothed +±3σ +paper fit +±3σ +unit$"
 for row in dbeta_ax:arcsec dbeta_ay:arcsec lever_y_y:mm lever_y_z:mm lever_z_y:mm lever_z_z:mm R_ay:mm theta_ay:deg \
   R_az:mm theta_az:deg gyro_drift_x:deg/h gyro_drift_y:deg/h gyro_drift_z:deg/h accel_bias_x:ug accel_bias_y:ug \
   accel_bias_z:ug; do
-  has "^${row%%:*} +$num +$num +$num +$num +$num +(($num +$num)|-) +${row#*:}$"
+  has "^${row%%:*} +$num +$num +$num +$num +$num +(($num +$num)|-) +${row#*:}( +(weak|UNOBSERVABLE) \(σ/σ₀ $num\))?$"
 done
+# what 120 s cannot inform is marked (σ/σ₀ against rins observability's thresholds)
+has "^gyro_drift_z .* deg/h +UNOBSERVABLE \(σ/σ₀ $num\)$"
 has "^online: the filter at the end; smoothed: the iterated CHOLMOD batch smoother"
 has "^  smoothed     .*smoothed_calibration\.yaml  \([0-9]+ iterations, $num s\)$"
 [[ -s $dir/smoothed_calibration.yaml ]] || fail "no smoothed_calibration.yaml"
