@@ -274,9 +274,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     }
   };
   const double s_end = in.fit ? 0.9 : 1.0;
-  if (in.smooth && scenario.filter.layout != filter::LayoutKind::Paper)
-    out.smoother_skipped = "smoother skipped: it runs the paper layout only (filter.layout: " + std::string(filter::layout_name(scenario.filter.layout)) + ")";
-  else if (in.smooth)
+  if (in.smooth)
     offline("smoother", [&] {
       SmoothRun run = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
       write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,

@@ -58,7 +58,6 @@ struct CalibrateSummary {
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit
   std::vector<StageFailure> failures;  ///< offline stages that failed (their column is then empty)
-  std::string smoother_skipped;        ///< why the smoother did not run although asked (empty: it ran)
   std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;
 };
 

@@ -276,7 +276,6 @@ Command add_calibrate(CLI::App& app) {
             write_moves_csv(out.temp("moves.csv"), scenario, s.t0, s.t1);
             write_text_file(out.temp("summary.txt"), text.str());
             commit_and_print(out, text.str());  // the online files, also when an offline stage failed
-            if (!s.smoother_skipped.empty()) note(s.smoother_skipped);
             for (const StageFailure& f : s.failures) {
               note(f.stage + " failed: " + f.message + "; the online result above stands");
               if (*status == kOk) *status = exit_code_of(f.error);

@@ -30,7 +30,7 @@ void print(std::ostream& os, const SmoothRun& run, const SmoothOptions& o, const
   else
     put("smoother: batch least squares, CHOLMOD %s LLᵀ, natural ordering (epochs in time, the constants last: "
         "no fill outside the band and the last rows), %d iterations\n",
-        o.method == filter::BatchSmoother::Method::Supernodal ? "supernodal" : "simplicial", r.iterations);
+        o.method == filter::BatchMethod::Supernodal ? "supernodal" : "simplicial", r.iterations);
   put("%9s %12s %12s %12s %8s %10s %9s %11s %9s\n", "iteration", "correction", "unknowns", "nnz(J)", "fill",
       "assemble s", "analyse s", "factorize s", "solve s");
   for (std::size_t i = 0; i < r.correction_norms.size(); ++i) {
@@ -59,7 +59,7 @@ void write_outputs(const SmoothRun& run, const config::Scenario& scenario, Outpu
                  "solve_s"});
   const filter::IteratedSmoothing& r = run.result;
   for (std::size_t i = 0; i < r.correction_norms.size(); ++i) {
-    const filter::BatchSmoother::Stats st = i < r.solver_stats.size() ? r.solver_stats[i] : filter::BatchSmoother::Stats{};
+    const filter::BatchStats st = i < r.solver_stats.size() ? r.solver_stats[i] : filter::BatchStats{};
     const double row[] = {static_cast<double>(i + 1), r.correction_norms[i], static_cast<double>(st.unknowns),
                           static_cast<double>(st.nnz_matrix), st.nnz_factor, st.assemble_s, st.analyse_s,
                           st.factorize_s, st.solve_s};
@@ -92,9 +92,9 @@ Command add_smooth(CLI::App& app) {
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   const std::map<std::string, filter::SmootherKind> kinds{{"batch", filter::SmootherKind::Batch},
                                                           {"rts", filter::SmootherKind::Rts}};
-  const std::map<std::string, filter::BatchSmoother::Method> methods{
-      {"supernodal", filter::BatchSmoother::Method::Supernodal},
-      {"simplicial", filter::BatchSmoother::Method::Simplicial}};
+  const std::map<std::string, filter::BatchMethod> methods{
+      {"supernodal", filter::BatchMethod::Supernodal},
+      {"simplicial", filter::BatchMethod::Simplicial}};
   sub->add_option("--method", opt->smooth.kind, "batch (CHOLMOD) or rts")
       ->transform(CLI::CheckedTransformer(kinds, CLI::ignore_case))
       ->default_str("batch");

@@ -101,17 +101,19 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
 
 namespace {
 
-/// The resource estimate before the smoother allocates: it keeps every epoch (the batch smoother
-/// about five N×N matrices an epoch — transition, noise, information, factor fill — the RTS
-/// smoother three). A run that cannot fit is refused as too large an input (exit 2), instead of
-/// ending in std::bad_alloc after the work.
+/// The resource estimate before the smoother allocates: the batch and RTS smoothers keep every
+/// epoch (the batch smoother about five N×N matrices an epoch — transition, noise, information,
+/// factor fill — the RTS smoother three; N: the layout's states); the fixed-point smoother keeps
+/// none. A run that cannot fit is refused as too large an input (exit 2), instead of ending in
+/// std::bad_alloc after the work.
 void check_smoother_memory(const config::Scenario& scenario, const SampleSource& source,
                            const SmoothOptions& options) {
+  if (options.kind == filter::SmootherKind::FixedPoint) return;
   const double samples = estimated_samples(source);
   const double rate = source.simulated() ? source.simulation.rate_hz : scenario.sim.rate_hz;
   const double epoch_hz = scenario.filter.propagation_rate_hz > 0.0 ? scenario.filter.propagation_rate_hz : rate;
   const double epochs = samples * std::min(1.0, epoch_hz / rate);
-  constexpr double kN = filter::DefaultLayout::kSize;
+  const double kN = filter::with_layout(scenario.filter.layout, []<class L>(L) { return double(L::kSize); });
   const double per_epoch = (options.kind == filter::SmootherKind::Batch ? 5.0 : 3.0) * kN * kN * sizeof(double);
   const double need = epochs * per_epoch;
   char what[160];
@@ -124,7 +126,6 @@ void check_smoother_memory(const config::Scenario& scenario, const SampleSource&
 
 SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
                         const ProgressFn& progress) {
-  require_paper_layout(scenario, "the smoother");
   check_smoother_memory(scenario, source, options);
   const WallClock clock;
   SmoothRun out;
@@ -159,14 +160,16 @@ SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& so
   if (out.have_truth)
     truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth,
                                      last_truth->gyro_bias_s, last_truth->accel_bias_s};
-  filter::Estimate e;
-  e.t = out.result.t_end;
-  e.calibration = out.result.calibration_end;
-  e.sigma = out.result.sigma_end;
-  e.error_state = filter::Vector::Zero();
-  filter::Matrix P = filter::Matrix::Zero();
-  P.bottomRightCorner<filter::DefaultLayout::kCal, filter::DefaultLayout::kCal>() = out.result.cal_covariance_end;
-  out.table = filter::calibration_table(e, P, scenario.prior, truth);
+  out.table = filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
+    filter::EstimateT<L> e;
+    e.t = out.result.t_end;
+    e.calibration = out.result.calibration_end;
+    e.sigma = out.result.sigma_end;
+    e.error_state = filter::StateVector<L>::Zero();
+    filter::StateMatrix<L> P = filter::StateMatrix<L>::Zero();
+    P.template bottomRightCorner<L::kCal, L::kCal>() = out.result.cal_covariance_end;
+    return filter::calibration_table<L>(e, P, scenario.prior, truth);
+  });
   check_table(out.table, "smoother");
   if (progress) progress(1.0);
   return out;

@@ -37,7 +37,7 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
 
 struct SmoothOptions {
   filter::SmootherKind kind = filter::SmootherKind::Batch;
-  filter::BatchSmoother::Method method = filter::BatchSmoother::Method::Supernodal;
+  filter::BatchMethod method = filter::BatchMethod::Supernodal;
   int iterations = 3;  ///< at most; stops when a re-linearization no longer moves the solution
 };
 

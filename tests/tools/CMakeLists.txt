@@ -113,6 +113,9 @@ rins_cli_test(cli_smooth 0 "^smoother: batch least squares, CHOLMOD supernodal L
   smooth --duration-s 120 --out ${RINS_CLI_OUT}/smooth)
 rins_cli_test(cli_smooth_rts 0 "^smoother: RTS, [0-9]+ iterations"
   smooth --duration-s 120 --method rts --out ${RINS_CLI_OUT}/smooth_rts)
+# the full layout (28 states): its table rows, named after the layout
+rins_cli_test(cli_smooth_full_layout 0 "^lever_x_y +[-0-9.]+ +[-0-9.]+ +[0-9.]+ +[-0-9.]+ +mm"
+  smooth --config config/zhang2015-full-size-effect.yaml --duration-s 60 --out ${RINS_CLI_OUT}/smooth_full)
 rins_cli_test(cli_smooth_simplicial 0 "CHOLMOD simplicial"
   smooth --duration-s 60 --cholmod simplicial --iterations 1 --out ${RINS_CLI_OUT}/smooth_simplicial)
 rins_cli_test(cli_smooth_log_truth 0 "^parameter +truth +estimate +±3σ +error/σ +unit"
@@ -138,7 +141,7 @@ rins_cli_test(cli_smooth_factorization_failed 1 "rins: error: batch smoother: CH
 # a random walk on Δβ, which the batch smoother takes as a constant: bad input
 string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" RINS_DBETA_RW "${RINS_SHIPPED}")
 file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
-rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: Δβ and the lever arms must be random constants"
+rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: dbeta_ax has a random walk; the calibration states after the biases .* must be random constants"
   smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # rins calibrate degrades: the smoother fails on that scenario, the online result is printed and committed, exit 1
 add_test(NAME cli_calibrate_smoother_failed

@@ -29,7 +29,9 @@ py::dict result_dict(const config::Scenario& scenario, const filter::IteratedSmo
   d["t_end"] = r.t_end;
   d["samples"] = samples;
   d["calibration"] = parameters_dict(r.calibration_end);
-  d["residual"] = filter::CalibrationVector(filter::calibration_residual(r.calibration_end, scenario.prior));
+  d["residual"] = filter::with_layout(r.layout, [&]<class L>(L) {
+    return Eigen::VectorXd(filter::calibration_residual<L>(r.calibration_end, scenario.prior));
+  });
   d["sigma"] = r.sigma_end;
   d["cal_covariance"] = r.cal_covariance_end;
   d["calibration_t0"] = parameters_dict(r.calibration);
@@ -49,9 +51,9 @@ py::dict smooth(const config::Scenario& scenario, const std::optional<DoubleArra
   tools::SmoothOptions options;
   options.kind = choice<filter::SmootherKind>({{"batch", filter::SmootherKind::Batch}, {"rts", filter::SmootherKind::Rts}},
                                               method, "method");
-  options.method = choice<filter::BatchSmoother::Method>(
-      {{"supernodal", filter::BatchSmoother::Method::Supernodal},
-       {"simplicial", filter::BatchSmoother::Method::Simplicial}},
+  options.method = choice<filter::BatchMethod>(
+      {{"supernodal", filter::BatchMethod::Supernodal},
+       {"simplicial", filter::BatchMethod::Simplicial}},
       cholmod, "cholmod");
   options.iterations = iterations;
   if (iterations < 1) throw py::value_error("iterations must be >= 1");
@@ -113,9 +115,9 @@ void bind_smoother(py::module_& m) {
         "method: 'batch' (sparse least squares, CHOLMOD) or 'rts'; cholmod: 'supernodal' or 'simplicial'; "
         "iterations: re-linearizations at most.\n"
         "Returns a dict: t0, t_end s; samples; calibration at t_end (the biases smoothed there; same keys as "
-        "CalibrationFilter.estimate); residual (12,) to the prior, SI, order calibration_state_names; sigma "
-        "(21,) at t_end, order state_names (batch: zero for the navigation states, not computed); "
-        "cal_covariance (12,12); the same at t0 (calibration_t0, sigma_t0, cal_covariance_t0); iterations, "
+        "CalibrationFilter.estimate); residual (kCal,) to the prior, SI, in the order of the scenario's layout "
+        "(paper: 12, calibration_state_names); sigma (kSize,) at t_end, order state_names (batch: zero for the "
+        "navigation states, not computed); cal_covariance (kCal,kCal); the same at t0 (calibration_t0, sigma_t0, cal_covariance_t0); iterations, "
         "correction_norms (size of each correction in prior sigma), steps, zupts. Runs without the GIL.");
 }
 
