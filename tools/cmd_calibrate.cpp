@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <sstream>
@@ -195,7 +196,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
      << '\n';
   if (s.smooth || s.fit || !s.failures.empty()) {
     os << "online: the filter at the end; smoothed: the iterated "
-       << (s.smooth && s.smooth->result.solver_stats.empty() ? "RTS" : "CHOLMOD batch")
+       << (s.smooth && !s.smooth->result.solver_stats.empty() ? "CHOLMOD batch" : "fixed-point")
        << " smoother over the whole run (biases at the end); paper fit: Eq 21-23 (rins fit; its bias: the run mean)\n";
     print_side_by_side(os, s);
   } else {
@@ -252,7 +253,13 @@ Command add_calibrate(CLI::App& app) {
       ->check(bounded(0.0, 10000.0));
   sub->add_flag("--save-log", opt->in.save_log, "simulation: also write DIR/imu.csv and DIR/truth.csv")
       ->excludes(opt->log.log);
-  sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
+  sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated fixed-point smoother)");
+  const std::map<std::string, filter::SmootherKind> smoothers{{"fixed-point", filter::SmootherKind::FixedPoint},
+                                                              {"batch", filter::SmootherKind::Batch}};
+  sub->add_option("--smoother", opt->in.smoother.kind,
+                  "the smoothed column's smoother: fixed-point or batch (CHOLMOD), as rins smooth --method")
+      ->transform(CLI::CheckedTransformer(smoothers, CLI::ignore_case))
+      ->default_str("fixed-point");
   sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
   add_layout_option(*sub, opt->layout);
   add_plots_flag(*sub, &opt->out);

@@ -27,6 +27,9 @@ void print(std::ostream& os, const SmoothRun& run, const SmoothOptions& o, const
   print_calibration_table(os, run.table, run.have_truth);
   if (o.kind == filter::SmootherKind::Rts)
     put("smoother: RTS, %d iterations\n", r.iterations);
+  else if (o.kind == filter::SmootherKind::FixedPoint)
+    put("smoother: fixed point (the forward filter augmented with the initial states, nothing kept per epoch), "
+        "%d iterations\n", r.iterations);
   else
     put("smoother: batch least squares, CHOLMOD %s LLᵀ, natural ordering (epochs in time, the constants last: "
         "no fill outside the band and the last rows), %d iterations\n",
@@ -82,7 +85,8 @@ Command add_smooth(CLI::App& app) {
   CLI::App* sub = add_command(
       app, "smooth",
       "The iterated offline smoother over the scenario simulated on the fly (default: the paper's experiment) or a "
-      "log: the whole run as one sparse least-squares problem solved with CHOLMOD (or the RTS smoother), "
+      "log: the fixed-point smoother run while the linear model is recorded (or the whole run as one sparse "
+      "least-squares problem solved with CHOLMOD, or the RTS smoother), "
       "re-linearized about the smoothed trajectory; print the calibration table and the solver's figures; write "
       "DIR/calibration.yaml, smoother.csv, scenario.resolved.yaml");
   opt->scenario.add_to(*sub, /*overrides=*/true);
@@ -90,14 +94,16 @@ Command add_smooth(CLI::App& app) {
                   "truth CSV with the log's times: truth column (parameters from the scenario)");
   opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
-  const std::map<std::string, filter::SmootherKind> kinds{{"batch", filter::SmootherKind::Batch},
+  const std::map<std::string, filter::SmootherKind> kinds{{"fixed-point", filter::SmootherKind::FixedPoint},
+                                                          {"batch", filter::SmootherKind::Batch},
                                                           {"rts", filter::SmootherKind::Rts}};
   const std::map<std::string, filter::BatchMethod> methods{
       {"supernodal", filter::BatchMethod::Supernodal},
       {"simplicial", filter::BatchMethod::Simplicial}};
-  sub->add_option("--method", opt->smooth.kind, "batch (CHOLMOD) or rts")
+  sub->add_option("--method", opt->smooth.kind,
+                  "fixed-point (streamed, no per-epoch memory), batch (CHOLMOD sparse least squares) or rts")
       ->transform(CLI::CheckedTransformer(kinds, CLI::ignore_case))
-      ->default_str("batch");
+      ->default_str("fixed-point");
   sub->add_option("--cholmod", opt->smooth.method, "CHOLMOD factorization: supernodal or simplicial")
       ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
       ->default_str("supernodal");

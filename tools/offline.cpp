@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "models/geodesy.hpp"
 #include "nav/navigator.hpp"
@@ -139,11 +140,33 @@ SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& so
   std::optional<models::TruthState> last_truth;
   int pass = 0;
   const double passes = std::max(1, options.iterations);
+  // The first pass reads (or simulates) the source and, when the samples fit in kCacheBytes, keeps
+  // them: the later passes replay them from memory (the same samples: a refusal would have come
+  // in the first pass, with its row).
+  constexpr double kCacheBytes = 1e9;
+  const double estimate = estimated_samples(source);
+  bool cache = options.iterations > 1 && estimate > 0.0 && estimate * sizeof(models::ImuSample) <= kCacheBytes;
+  std::vector<models::ImuSample> cached;
   const filter::SampleReplay replay = [&](const std::function<void(const models::ImuSample&)>& sink) {
+    if (pass > 0 && cache) {
+      std::size_t n = 0;
+      for (const models::ImuSample& x : cached) {
+        sink(x);
+        if (++n % kProgressEvery == 0 && progress)
+          progress(std::min(1.0, (pass + static_cast<double>(n) / static_cast<double>(cached.size())) / passes));
+      }
+      ++pass;
+      return;
+    }
     SampleStream stream(source);
     std::size_t n = 0;
     while (stream.next()) {
       stream.guard([&] { sink(stream.sample()); });
+      if (cache) cached.push_back(stream.sample());
+      if (cache && static_cast<double>(cached.size() * sizeof(models::ImuSample)) > kCacheBytes) {
+        cache = false;  // the estimate was short: replay from the source instead
+        std::vector<models::ImuSample>().swap(cached);
+      }
       if (++n % kProgressEvery == 0 && progress) progress(std::min(1.0, (pass + stream.fraction()) / passes));
     }
     out.samples = n;

@@ -36,7 +36,7 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
                   const ProgressFn& progress = {});
 
 struct SmoothOptions {
-  filter::SmootherKind kind = filter::SmootherKind::Batch;
+  filter::SmootherKind kind = filter::SmootherKind::FixedPoint;
   filter::BatchMethod method = filter::BatchMethod::Supernodal;
   int iterations = 3;  ///< at most; stops when a re-linearization no longer moves the solution
 };

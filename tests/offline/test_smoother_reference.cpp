@@ -113,5 +113,23 @@ TEST(SmootherReference, RtsReproducesTheReference) {
   expect_same(got, kRts);
 }
 
+// The fixed-point smoother (the default of rins smooth since it was added) is the RTS smoother's
+// forward filter with the initial states carried along: it reproduces today's RTS reference. The
+// batch reference differs from both by up to 2e-6 relative in σ (the batch's covariance columns
+// come from solves without refinement of an ill-conditioned J), so against it the difference is
+// printed, not asserted at 1e-9.
+TEST(SmootherReference, FixedPointReproducesTheRtsReference) {
+  const config::Scenario s = scenario();
+  const Reference got = measured(s, smooth(s, filter::SmootherKind::FixedPoint));
+  if (std::getenv("RINS_PRINT_REFERENCE") != nullptr) print("fixed point", got);
+  expect_same(got, kRts);
+  const double* g[] = {got.residual_end, got.sigma_end, got.residual_t0, got.sigma_t0};
+  const double* r[] = {kBatch.residual_end, kBatch.sigma_end, kBatch.residual_t0, kBatch.sigma_t0};
+  double worst = 0.0;
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < L::kCal; ++i) worst = std::max(worst, std::abs(g[k][i] - r[k][i]) / std::abs(r[k][i]));
+  std::printf("[measured] fixed point against the batch reference: largest relative difference %.2e\n", worst);
+}
+
 }  // namespace
 }  // namespace rins::test

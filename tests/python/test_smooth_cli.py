@@ -23,7 +23,7 @@ class SmoothAgainstCliTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.dir = out_dir("smooth")
-        run_cli("smooth", "--config", DEFAULT_SCENARIO, "--duration-s", str(DURATION_S), "--out", cls.dir)
+        run_cli("smooth", "--config", DEFAULT_SCENARIO, "--duration-s", str(DURATION_S), "--method", "batch", "--out", cls.dir)
         cls.scenario = rins.load_scenario(DEFAULT_SCENARIO)
         cls.scenario.duration_s = DURATION_S
         cls.result = rins.smooth(cls.scenario, method="batch")

@@ -109,15 +109,17 @@ rins_cli_test(cli_calibrate_online_only 0 "parameter +truth +estimate +±3σ +er
   calibrate --duration-s 60 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_online_only)
 
 # rins smooth: the iterated smoothers, their figures, bad input
-rins_cli_test(cli_smooth 0 "^smoother: batch least squares, CHOLMOD supernodal LLᵀ, natural ordering"
+rins_cli_test(cli_smooth 0 "^smoother: fixed point \\(the forward filter augmented with the initial states"
   smooth --duration-s 120 --out ${RINS_CLI_OUT}/smooth)
+rins_cli_test(cli_smooth_batch 0 "^smoother: batch least squares, CHOLMOD supernodal LLᵀ, natural ordering"
+  smooth --duration-s 120 --method batch --out ${RINS_CLI_OUT}/smooth_batch)
 rins_cli_test(cli_smooth_rts 0 "^smoother: RTS, [0-9]+ iterations"
   smooth --duration-s 120 --method rts --out ${RINS_CLI_OUT}/smooth_rts)
 # the full layout (28 states): its table rows, named after the layout
 rins_cli_test(cli_smooth_full_layout 0 "^lever_x_y +[-0-9.]+ +[-0-9.]+ +[0-9.]+ +[-0-9.]+ +mm"
   smooth --config config/zhang2015-full-size-effect.yaml --duration-s 60 --out ${RINS_CLI_OUT}/smooth_full)
 rins_cli_test(cli_smooth_simplicial 0 "CHOLMOD simplicial"
-  smooth --duration-s 60 --cholmod simplicial --iterations 1 --out ${RINS_CLI_OUT}/smooth_simplicial)
+  smooth --duration-s 60 --method batch --cholmod simplicial --iterations 1 --out ${RINS_CLI_OUT}/smooth_simplicial)
 rins_cli_test(cli_smooth_log_truth 0 "^parameter +truth +estimate +±3σ +error/σ +unit"
   smooth --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --out ${RINS_CLI_OUT}/smooth_log)
 set_tests_properties(cli_smooth_log_truth PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
@@ -137,12 +139,12 @@ file(READ ${PROJECT_SOURCE_DIR}/config/zhang2015.yaml RINS_SHIPPED)
 string(REPLACE "    position_m: [0.1, 0.1, 0.1]" "    position_m: [100000, 100000, 100000]" RINS_VAGUE_SIGMA "${RINS_SHIPPED}")
 file(WRITE ${RINS_CLI_OUT}/vague_position_sigma.yaml "${RINS_VAGUE_SIGMA}")
 rins_cli_test(cli_smooth_factorization_failed 1 "rins: error: batch smoother: CHOLMOD factorization failed"
-  smooth --config ${RINS_CLI_OUT}/vague_position_sigma.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_vague_sigma)
+  smooth --config ${RINS_CLI_OUT}/vague_position_sigma.yaml --method batch --duration-s 20 --out ${RINS_CLI_OUT}/smooth_vague_sigma)
 # a random walk on Δβ, which the batch smoother takes as a constant: bad input
 string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" RINS_DBETA_RW "${RINS_SHIPPED}")
 file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
 rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: dbeta_ax has a random walk; the calibration states after the biases .* must be random constants"
-  smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
+  smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --method batch --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # rins calibrate degrades: the smoother fails on that scenario, the online result is printed and committed, exit 1
 add_test(NAME cli_calibrate_smoother_failed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_degraded.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/cal_vague_sigma
@@ -235,7 +237,7 @@ rins_cli_test(cli_consistency_memory_estimate 2 "rins: error: consistency: 10000
 rins_cli_test(cli_duration_bound 2 "rins: error: --duration-s: must lie in \\(0, 2678400\\], got 1e308"
   simulate --duration-s 1e308 --out ${RINS_CLI_OUT}/sim_1e308)
 rins_cli_test(cli_smooth_memory_estimate 2 "rins: error: the batch smoother, keeping 26784000 epochs of [0-9.]+ kB, would need about [0-9.]+ GB"
-  smooth --duration-s 2678400 --out ${RINS_CLI_OUT}/smooth_month)
+  smooth --duration-s 2678400 --method batch --out ${RINS_CLI_OUT}/smooth_month)
 rins_cli_test(cli_allan_memory_estimate 2 "rins: error: allan, keeping 26784000000 samples of 6 sensors, would need about [0-9.]+ GB"
   allan --config ${RINS_CLI_DATA}/month_10khz.yaml --out ${RINS_CLI_OUT}/allan_month)
 # a scenario value beyond its physical bound is refused at load time with file:line (rate_hz: 1e308

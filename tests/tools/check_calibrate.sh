@@ -25,7 +25,7 @@ for row in dbeta_ax:arcsec dbeta_ay:arcsec lever_y_y:mm lever_y_z:mm lever_z_y:m
   accel_bias_z:ug; do
   has "^${row%%:*} +$num +$num +$num +$num +$num +(($num +$num)|-) +${row#*:}$"
 done
-has "^online: the filter at the end; smoothed: the iterated CHOLMOD batch smoother"
+has "^online: the filter at the end; smoothed: the iterated fixed-point smoother"
 has "^  smoothed     .*smoothed_calibration\.yaml  \([0-9]+ iterations, $num s\)$"
 [[ -s $dir/smoothed_calibration.yaml ]] || fail "no smoothed_calibration.yaml"
 grep -Eq '^prior:' "$dir/smoothed_calibration.yaml" || fail "smoothed_calibration.yaml is not a prior: section"

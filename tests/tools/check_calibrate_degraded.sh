@@ -12,7 +12,7 @@ fail() {
   echo "check_calibrate_degraded: $*" >&2
   exit 1
 }
-output=$("$rins" calibrate --config "$config" --duration-s 20 --out "$dir" 2>&1)
+output=$("$rins" calibrate --config "$config" --smoother batch --duration-s 20 --out "$dir" 2>&1)
 code=$?
 printf '%s\n' "$output"
 [[ $code -eq 1 ]] || fail "exit code $code, expected 1"

@@ -49,7 +49,9 @@ py::dict smooth(const config::Scenario& scenario, const std::optional<DoubleArra
                 const std::optional<DoubleArray>& enc, const std::string& method, const std::string& cholmod,
                 int iterations) {
   tools::SmoothOptions options;
-  options.kind = choice<filter::SmootherKind>({{"batch", filter::SmootherKind::Batch}, {"rts", filter::SmootherKind::Rts}},
+  options.kind = choice<filter::SmootherKind>({{"fixed-point", filter::SmootherKind::FixedPoint},
+                                               {"batch", filter::SmootherKind::Batch},
+                                               {"rts", filter::SmootherKind::Rts}},
                                               method, "method");
   options.method = choice<filter::BatchMethod>(
       {{"supernodal", filter::BatchMethod::Supernodal},
@@ -107,12 +109,12 @@ py::dict smooth(const config::Scenario& scenario, const std::optional<DoubleArra
 
 void bind_smoother(py::module_& m) {
   m.def("smooth", &smooth, py::arg("scenario"), py::arg("t") = py::none(), py::arg("dtheta") = py::none(),
-        py::arg("dvel") = py::none(), py::arg("enc") = py::none(), py::kw_only(), py::arg("method") = "batch",
+        py::arg("dvel") = py::none(), py::arg("enc") = py::none(), py::kw_only(), py::arg("method") = "fixed-point",
         py::arg("cholmod") = "supernodal", py::arg("iterations") = 3,
         "The iterated offline smoother (the filter's linear model, re-linearized about the smoothed "
         "trajectory), as `rins smooth`. Without arrays it simulates the scenario; with a log (t (N,) s, "
         "dtheta (N,3) rad, dvel (N,3) m/s, enc (N,2) rad; row 0 the initial epoch) it smooths that.\n"
-        "method: 'batch' (sparse least squares, CHOLMOD) or 'rts'; cholmod: 'supernodal' or 'simplicial'; "
+        "method: 'fixed-point' (default, as rins smooth), 'batch' (sparse least squares, CHOLMOD) or 'rts'; cholmod: 'supernodal' or 'simplicial'; "
         "iterations: re-linearizations at most.\n"
         "Returns a dict: t0, t_end s; samples; calibration at t_end (the biases smoothed there; same keys as "
         "CalibrationFilter.estimate); residual (kCal,) to the prior, SI, in the order of the scenario's layout "
