@@ -143,7 +143,7 @@ rins_cli_test(cli_smooth_factorization_failed 1 "rins: error: batch smoother: CH
 # a random walk on Δβ, which the batch smoother takes as a constant: bad input
 string(REPLACE "  noise:\n" "  noise:\n    dbeta_rw_arcsec_per_sqrt_h: 0.01\n" RINS_DBETA_RW "${RINS_SHIPPED}")
 file(WRITE ${RINS_CLI_OUT}/dbeta_random_walk.yaml "${RINS_DBETA_RW}")
-rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: dbeta_ax has a random walk; the calibration states after the biases .* must be random constants"
+rins_cli_test(cli_smooth_dbeta_random_walk 2 "rins: error: batch smoother: dbeta_ax has a random walk. the calibration states after the biases .* must be random constants"
   smooth --config ${RINS_CLI_OUT}/dbeta_random_walk.yaml --method batch --duration-s 20 --out ${RINS_CLI_OUT}/smooth_dbeta_rw)
 # rins calibrate degrades: the smoother fails on that scenario, the online result is printed and committed, exit 1
 add_test(NAME cli_calibrate_smoother_failed
