@@ -29,7 +29,9 @@ py::dict result_dict(const config::Scenario& scenario, const filter::IteratedSmo
   d["t_end"] = r.t_end;
   d["samples"] = samples;
   d["calibration"] = parameters_dict(r.calibration_end);
-  d["residual"] = filter::CalibrationVector(filter::calibration_residual(r.calibration_end, scenario.prior));
+  d["residual"] = filter::with_layout(r.layout, [&]<class L>(L) {
+    return Eigen::VectorXd(filter::calibration_residual<L>(r.calibration_end, scenario.prior));
+  });
   d["sigma"] = r.sigma_end;
   d["cal_covariance"] = r.cal_covariance_end;
   d["calibration_t0"] = parameters_dict(r.calibration);
@@ -47,11 +49,13 @@ py::dict smooth(const config::Scenario& scenario, const std::optional<DoubleArra
                 const std::optional<DoubleArray>& enc, const std::string& method, const std::string& cholmod,
                 int iterations) {
   tools::SmoothOptions options;
-  options.kind = choice<filter::SmootherKind>({{"batch", filter::SmootherKind::Batch}, {"rts", filter::SmootherKind::Rts}},
+  options.kind = choice<filter::SmootherKind>({{"fixed-point", filter::SmootherKind::FixedPoint},
+                                               {"batch", filter::SmootherKind::Batch},
+                                               {"rts", filter::SmootherKind::Rts}},
                                               method, "method");
-  options.method = choice<filter::BatchSmoother::Method>(
-      {{"supernodal", filter::BatchSmoother::Method::Supernodal},
-       {"simplicial", filter::BatchSmoother::Method::Simplicial}},
+  options.method = choice<filter::BatchMethod>(
+      {{"supernodal", filter::BatchMethod::Supernodal},
+       {"simplicial", filter::BatchMethod::Simplicial}},
       cholmod, "cholmod");
   options.iterations = iterations;
   if (iterations < 1) throw py::value_error("iterations must be >= 1");
@@ -105,17 +109,17 @@ py::dict smooth(const config::Scenario& scenario, const std::optional<DoubleArra
 
 void bind_smoother(py::module_& m) {
   m.def("smooth", &smooth, py::arg("scenario"), py::arg("t") = py::none(), py::arg("dtheta") = py::none(),
-        py::arg("dvel") = py::none(), py::arg("enc") = py::none(), py::kw_only(), py::arg("method") = "batch",
+        py::arg("dvel") = py::none(), py::arg("enc") = py::none(), py::kw_only(), py::arg("method") = "fixed-point",
         py::arg("cholmod") = "supernodal", py::arg("iterations") = 3,
         "The iterated offline smoother (the filter's linear model, re-linearized about the smoothed "
         "trajectory), as `rins smooth`. Without arrays it simulates the scenario; with a log (t (N,) s, "
         "dtheta (N,3) rad, dvel (N,3) m/s, enc (N,2) rad; row 0 the initial epoch) it smooths that.\n"
-        "method: 'batch' (sparse least squares, CHOLMOD) or 'rts'; cholmod: 'supernodal' or 'simplicial'; "
+        "method: 'fixed-point' (default, as rins smooth), 'batch' (sparse least squares, CHOLMOD) or 'rts'; cholmod: 'supernodal' or 'simplicial'; "
         "iterations: re-linearizations at most.\n"
         "Returns a dict: t0, t_end s; samples; calibration at t_end (the biases smoothed there; same keys as "
-        "CalibrationFilter.estimate); residual (12,) to the prior, SI, order calibration_state_names; sigma "
-        "(21,) at t_end, order state_names (batch: zero for the navigation states, not computed); "
-        "cal_covariance (12,12); the same at t0 (calibration_t0, sigma_t0, cal_covariance_t0); iterations, "
+        "CalibrationFilter.estimate); residual (kCal,) to the prior, SI, in the order of the scenario's layout "
+        "(paper: 12, calibration_state_names); sigma (kSize,) at t_end, order state_names (batch: zero for the "
+        "navigation states, not computed); cal_covariance (kCal,kCal); the same at t0 (calibration_t0, sigma_t0, cal_covariance_t0); iterations, "
         "correction_norms (size of each correction in prior sigma), steps, zupts. Runs without the GIL.");
 }
 
