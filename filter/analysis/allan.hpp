@@ -15,7 +15,17 @@
 // non-overlapping one, edf = terms. AVAR·edf/AVAR_true is then ≈ χ²(edf), so the 1σ relative
 // error of the deviation is ≈ 1/√(2 edf). For noise redder than white (flicker, random walk,
 // Gauss–Markov at τ ≪ T) the true edf at long τ is smaller: those error bars are optimistic.
+// `edf_noise` holds the overlapping estimator's edf for each noise type of the IEEE 952 model
+// (Howe, Allan & Barnes 1981; NIST SP 1065 Table 5, N = M + 1 phase points):
+//   white PM (quantization)  (N + 1)(N − 2m) / (2(N − m))
+//   white FM (ARW/VRW)       the `edf` above
+//   flicker FM (bias inst.)  2(N − 2)²/(2.3N − 4.9) at m = 1, 5N²/(4m(N + 3m)) for m ≥ 2
+//   random-walk FM (RRW)     ((N − 2)/m) ((N − 1)² − 3m(N − 1) + 4m²)/(N − 3)²
+//   rate ramp                the random-walk FM edf (the reddest of the table)
+// each clamped to [1, N − 2m] (to `terms` for the non-overlapping estimator, whose edf is
+// `terms` for every type here: optimistic for the red ones).
 
+#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -36,6 +46,8 @@ struct AllanPoint {
   double adev = 0.0;      ///< Allan deviation, unit of the rate
   std::size_t terms = 0;  ///< second differences summed
   double edf = 0.0;       ///< equivalent degrees of freedom (white rate noise, see above), ≥ 1
+  /// edf per IEEE 952 noise type, in Ieee952Term order (see above); 0: unknown (use `edf`).
+  std::array<double, 5> edf_noise{};
   /// Approximate 1σ relative error of adev: 1/√(2 edf).
   double rel_error() const;
 };
@@ -102,5 +114,87 @@ FloorReading read_floor(const AllanCurve& curve, double min_edf = 10.0);
 /// when the hump (τ ≈ 1.9 T) lies inside the curve; outside, the term degenerates to white
 /// noise (T small) or a rate random walk (T large).
 NoiseModel fit_gauss_markov(const AllanCurve& curve);
+
+/// The full IEEE Std 952-1997 (Annex C) rate-noise model, in the unit u of the curve (u = deg/h
+/// or µg in `rins allan`), each term with its coefficient, the coefficient's unit and its exact
+/// Allan variance:
+///   quantization (angle/velocity quantum q: Q = q/√12)   Q, u·s    3Q²/τ²        slope −1
+///   white rate noise (ARW/VRW)                           N, u·√s   N²/τ          slope −1/2
+///   flicker rate noise (bias instability)                B, u      (2 ln 2/π) B² slope 0
+///   rate random walk                                     K, u/√s   K²τ/3         slope +1/2
+///   rate ramp (drift rate)                               R, u/s    R²τ²/2        slope +1
+/// (slopes of the deviation on log–log axes). The quantization term is white phase noise: exact
+/// when the quantization error of the accumulated angle is independent from sample to sample
+/// (e.g. randomized by an RLG's dither), the rate ramp exact for a rate R t.
+enum Ieee952Term : int { kTermQuantization = 0, kTermWhite, kTermFlicker, kTermRateRandomWalk, kTermRateRamp };
+inline constexpr int kIeee952Terms = 5;
+/// "Q", "N", "B", "K", "R".
+const char* ieee952_symbol(int term);
+
+struct Ieee952Model {
+  std::array<double, kIeee952Terms> coef{};  ///< Q, N, B, K, R in the units above, ≥ 0
+  double term_avar(int term, double tau_s) const;  ///< one term's Allan variance, u²
+  double avar(double tau_s) const;                 ///< their sum, u²
+};
+
+/// A bump: a contiguous range of curve points that lie above the fitted model by more than their
+/// confidence allows (see fit_ieee952) — a dither or vibration line, a hump no term explains.
+struct AllanBump {
+  std::size_t first = 0, last = 0;  ///< indices into the curve, inclusive
+  double tau_first_s = 0.0, tau_last_s = 0.0;
+  double tau_peak_s = 0.0;  ///< τ of the point of largest excess
+  double excess = 0.0;      ///< at that point: adev / model adev (×)
+  double excess_db() const;  ///< 20 log10(excess) = 10 log10 of the variance ratio, dB
+};
+
+struct Ieee952Options {
+  /// significance level of the likelihood-ratio test that keeps a term (χ²(1) threshold
+  /// 10.83 at 1e-3)
+  double term_alpha = 1e-3;
+  /// a point is above the model when its variance exceeds the model's upper (1 − bump_alpha)
+  /// χ²(edf)/edf quantile
+  double bump_alpha = 1e-4;
+  bool flag_bumps = true;  ///< false: fit every point
+};
+
+struct Ieee952Fit {
+  Ieee952Model model;  ///< the supported terms (the others 0), fitted to the points in `used`
+  std::array<bool, kIeee952Terms> supported{};
+  /// Likelihood-ratio statistic 2 Δln L of each term: for a supported term, of the final model
+  /// against the same model without it; for an unsupported one, of the model with it added
+  /// against the final one (0 when adding it does not improve the fit).
+  std::array<double, kIeee952Terms> lr{};
+  double lr_threshold = 0.0;  ///< the χ²(1) quantile the statistics are compared with
+  std::vector<AllanBump> bumps;
+  std::vector<bool> used;  ///< per point of the curve: fitted (false: in a bump, or adev not > 0)
+  std::vector<double> edf;  ///< per point: the edf used, the edf_noise mixed by the model's shares
+};
+
+/// The full IEEE 952 model fitted to `curve` by maximum likelihood, each point's variance taken
+/// as χ²(edf)-distributed about the model (iteratively reweighted non-negative least squares,
+/// weights edf/(2 model²); exact over every support of the five terms). Its edf is that of the
+/// noise types mixed by the model's shares at that τ: 1/edf = Σ_j share_j/edf_noise_j. The
+/// points are treated as independent, which neighbours are not: each point's log-likelihood is
+/// weighted by its spacing in octaves, min(1, ½ log2(τ_{i+1}/τ_{i−1})), so that a dense curve
+/// carries the evidence of an octave one.
+///
+/// Terms the curve supports: by stepwise elimination, a term is kept when dropping it raises
+/// −2 ln L by more than the χ²(1) quantile at `term_alpha` (and an eliminated term is added back
+/// when adding it lowers −2 ln L by more); an unsupported term is 0 in `model`, not fitted.
+///
+/// Bumps (when `flag_bumps`): a point is above the model when adev²/model² exceeds the
+/// χ²(edf)/edf quantile at 1 − `bump_alpha` (Wilson–Hilferty). The contiguous range of such
+/// points around the most significant one (the largest ln(adev²/model²)·√(edf/2)) is left out and
+/// the model refitted, until no fitted point is above it; left-out points that then lie within
+/// their confidence are put back. The ranges still left out are the bumps, their excess against
+/// the final model. At least 6 points stay fitted. Throws std::invalid_argument when fewer than 2
+/// points have adev > 0.
+Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options = {});
+
+/// `model`'s exact Allan deviation at the points of `like` (m, τ, terms and edf kept).
+AllanCurve model_curve(const Ieee952Model& model, const AllanCurve& like);
+
+/// Upper quantile of χ²(ν)/ν at tail probability `alpha` (Wilson–Hilferty; ν ≥ 1 real).
+double chi2_upper_over_nu(double alpha, double nu);
 
 }  // namespace rins::filter
