@@ -85,24 +85,52 @@ filter::NoiseModel configured_noise(const models::ImuNoise& n, int i) {
           gyro ? n.gyro_bias_corr_time_s : n.accel_bias_corr_time_s};
 }
 
-/// The readings of one curve, in table order: N, B (floor), B (fit), K, Gauss–Markov σ and T.
-std::array<double, 6> readings(const filter::AllanCurve& curve) {
-  const filter::NoiseModel ieee = filter::fit_ieee(curve), gm = filter::fit_gauss_markov(curve);
-  return {ieee.white, filter::read_floor(curve).B, ieee.flicker, ieee.rrw, gm.gm_sigma, gm.gm_time_s};
+/// The readings of one curve: the full IEEE 952 fit (bumps left out), and on the points it
+/// fitted the classic floor and the Gauss–Markov fit.
+struct Readings {
+  filter::Ieee952Fit ieee;
+  filter::FloorReading floor;
+  filter::NoiseModel gm;
+};
+
+Readings read_curve(const filter::AllanCurve& curve) {
+  Readings r;
+  r.ieee = filter::fit_ieee952(curve);
+  filter::AllanCurve fitted;
+  for (std::size_t j = 0; j < curve.size(); ++j)
+    if (r.ieee.used[j]) fitted.push_back(curve[j]);
+  r.floor = filter::read_floor(fitted);
+  r.gm = filter::fit_gauss_markov(fitted);
+  return r;
 }
 
 constexpr int kLabel = 16, kColumn = 13;
+constexpr int kColumns = 8;  // Q, N, B, K, R, B min, GM σ, GM T
 
-/// One row; N and K converted from per √s to per √h for the gyros.
-void print_row(std::ostream& os, const std::string& label, std::array<double, 6> v, bool gyro) {
-  if (gyro) v[0] /= 60.0, v[3] *= 60.0;
+/// Table values from curve units (deg/h, µg): gyro Q in deg/h·s = arcsec, N in deg/√h, K in
+/// deg/h/√h, R in deg/h/h; accelerometer Q in µg·s, N in µg/√Hz, K in µg/√s, R in µg/s.
+std::array<double, kColumns> table_values(const filter::Ieee952Model& m, double b_min, const filter::NoiseModel& gm,
+                                          bool gyro) {
+  std::array<double, kColumns> v{};
+  for (int j = 0; j < filter::kIeee952Terms; ++j) v[static_cast<std::size_t>(j)] = m.coef[static_cast<std::size_t>(j)];
+  if (gyro) v[1] /= 60.0, v[3] *= 60.0, v[4] *= 3600.0;
+  v[5] = b_min, v[6] = gm.gm_sigma, v[7] = gm.gm_time_s;
+  return v;
+}
+
+/// One row; a term marked false in `shown` is printed as "unsupported" (the curve does not
+/// support it), a Gauss–Markov T without a σ as "-".
+void print_row(std::ostream& os, const std::string& label, const std::array<double, kColumns>& v,
+               const std::array<bool, filter::kIeee952Terms>& shown) {
   os << label << std::string(static_cast<std::size_t>(std::max(0, kLabel - static_cast<int>(label.size()))), ' ');
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < kColumns; ++j) {
     char buf[32];
-    if (j == 5 && v[4] <= 0.0)
+    if (j < filter::kIeee952Terms && !shown[static_cast<std::size_t>(j)])
+      std::snprintf(buf, sizeof buf, "%*s", kColumn, "unsupported");
+    else if (j == 7 && v[6] <= 0.0)
       std::snprintf(buf, sizeof buf, "%*s", kColumn, "-");  // no Gauss–Markov term, no T
     else
-      std::snprintf(buf, sizeof buf, "%*.5g", kColumn, v[j] + 0.0);
+      std::snprintf(buf, sizeof buf, "%*.5g", kColumn, v[static_cast<std::size_t>(j)] + 0.0);
     os << buf;
   }
   os << '\n';
@@ -119,25 +147,47 @@ void print_header(std::ostream& os, const std::string& group, std::initializer_l
 }
 
 void print_tables(std::ostream& os, const std::array<filter::AllanCurve, 6>& curves,
-                  const std::optional<config::Scenario>& scenario) {
+                  const std::array<Readings, 6>& readings, const std::optional<config::Scenario>& scenario) {
   for (const bool gyro : {true, false}) {
     if (gyro)
-      print_header(os, "gyros", {"ARW deg/√h", "B min deg/h", "B fit deg/h", "RRW deg/h/√h", "GM σ deg/h", "GM T s"});
+      print_header(os, "gyros", {"Q arcsec", "ARW deg/√h", "B deg/h", "RRW deg/h/√h", "R deg/h/h", "B min deg/h",
+                                 "GM σ deg/h", "GM T s"});
     else
-      print_header(os, "accelerometers", {"VRW µg/√Hz", "B min µg", "B fit µg", "RRW µg/√s", "GM σ µg", "GM T s"});
+      print_header(os, "accelerometers",
+                   {"Q µg·s", "VRW µg/√Hz", "B µg", "RRW µg/√s", "R µg/s", "B min µg", "GM σ µg", "GM T s"});
     for (int i = gyro ? 0 : 3; i < (gyro ? 3 : 6); ++i) {
-      print_row(os, std::string(kSensors[i]) + (gyro ? "  " : " ") + "estimate", readings(curves[i]), gyro);
+      const Readings& r = readings[static_cast<std::size_t>(i)];
+      print_row(os, std::string(kSensors[i]) + (gyro ? "  " : " ") + "estimate",
+                table_values(r.ieee.model, r.floor.B, r.gm, gyro), r.ieee.supported);
       if (!scenario) continue;
+      // the configured noise; its B, B min: the readings of the exact curve of that noise
       const filter::NoiseModel truth = configured_noise(scenario->sim.noise, i);
-      std::array<double, 6> v = readings(filter::model_curve(truth, curves[i]));
-      v[0] = truth.white, v[3] = truth.rrw, v[4] = truth.gm_sigma, v[5] = truth.gm_time_s;
-      print_row(os, "        truth", v, gyro);
+      const filter::AllanCurve exact = filter::model_curve(truth, curves[i]);
+      filter::Ieee952Options all;
+      all.flag_bumps = false;
+      const filter::Ieee952Fit exact_fit = filter::fit_ieee952(exact, all);
+      filter::Ieee952Model t;
+      t.coef = {0.0, truth.white, exact_fit.model.coef[filter::kTermFlicker], truth.rrw, 0.0};
+      print_row(os, "        truth", table_values(t, filter::read_floor(exact).B, truth, gyro),
+                {true, true, exact_fit.supported[filter::kTermFlicker], true, true});
     }
   }
-  os << "\nARW/VRW, B fit, RRW: the IEEE 952 reading, a fit of N²/τ + (2 ln2/π) B² + K²τ/3 to the curve;"
-        "\nB min: σ/0.664 at the first minimum of the curve; GM σ, T: a fit of N²/τ + first-order"
-        "\nGauss–Markov(σ, T) + K²τ/3 (neither B measures a Gauss–Markov σ: see filter/analysis/allan.hpp)."
+  os << "\nQ, ARW/VRW, B, RRW, R: the full IEEE 952 model 3Q²/τ² + N²/τ + (2 ln2/π) B² + K²τ/3 + R²τ²/2 fitted"
+        "\nto the curve (bumps left out); unsupported: the curve does not need the term (likelihood-ratio test,"
+        "\nsee filter/analysis/allan.hpp). B min: σ/0.664 at the first minimum of the fitted points; GM σ, T: a"
+        "\nfit of N²/τ + first-order Gauss–Markov(σ, T) + K²τ/3 to them (neither B measures a Gauss–Markov σ)."
      << (scenario ? "\ntruth: the configured noise; for B, the readings of the exact curve of that noise.\n" : "\n");
+  os << "\nbumps (τ ranges above the fit beyond their confidence, left out of it: dither, vibration):\n";
+  bool any = false;
+  for (int i = 0; i < 6; ++i)
+    for (const filter::AllanBump& b : readings[static_cast<std::size_t>(i)].ieee.bumps) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "  %-8s τ %.4g … %.4g s: peak ×%.3g (%.2f dB) at %.4g s\n", kSensors[i],
+                    b.tau_first_s, b.tau_last_s, b.excess, b.excess_db(), b.tau_peak_s);
+      os << buf;
+      any = true;
+    }
+  if (!any) os << "  none\n";
 }
 
 void write_csv(const std::filesystem::path& path, const std::array<filter::AllanCurve, 6>& curves) {
@@ -155,27 +205,49 @@ void write_csv(const std::filesystem::path& path, const std::array<filter::Allan
   csv.close();
 }
 
-/// DIR/allan_fit.csv: per sensor the IEEE 952 terms fitted to its curve (N²/τ + (2 ln2/π) B² +
-/// K²τ/3, in the curve's units: N in deg/h·√s or µg·√s, B in deg/h or µg, K in deg/h/√s or µg/√s),
-/// for the fitted lines of rins plot; the configured truth when simulated, empty from a log; a
-/// value that is not finite (no fit) is an empty cell.
-void write_fit_csv(const std::filesystem::path& path, const std::array<filter::AllanCurve, 6>& curves,
+/// DIR/allan_fit.csv: per sensor the full IEEE 952 model fitted to its curve, in the curve's
+/// units (Q in deg/h·s or µg·s, N in deg/h·√s or µg·√s, B in deg/h or µg, K in deg/h/√s or
+/// µg/√s, R in deg/h/s or µg/s), an empty cell for a term the curve does not support; `supported`
+/// lists the supported terms ("Q N ..."); lr_* the likelihood-ratio statistic of each term against
+/// lr_threshold (see filter::Ieee952Fit); bumps, the number of bumps (allan_bumps.csv); then the
+/// configured truth when simulated, empty from a log.
+void write_fit_csv(const std::filesystem::path& path, const std::array<Readings, 6>& readings,
                    const std::optional<config::Scenario>& scenario) {
-  CsvWriter csv(path.string(), {"sensor", "unit", "white_N", "bias_instability_B", "rate_random_walk_K", "true_N",
-                                "true_K", "true_gm_sigma", "true_gm_time_s"});
-  const auto cell = [](double v) { return std::isfinite(v) ? CsvCell(v) : CsvCell(); };  // no fit: empty
+  CsvWriter csv(path.string(), {"sensor", "unit", "quantization_Q", "white_N", "bias_instability_B",
+                                "rate_random_walk_K", "rate_ramp_R", "supported", "lr_Q", "lr_N", "lr_B", "lr_K",
+                                "lr_R", "lr_threshold", "bumps", "true_N", "true_K", "true_gm_sigma",
+                                "true_gm_time_s"});
   for (int i = 0; i < 6; ++i) {
-    const filter::NoiseModel ieee = filter::fit_ieee(curves[i]);
-    std::vector<CsvCell> cells{kSensors[i], i < 3 ? "deg/h" : "ug", cell(ieee.white), cell(ieee.flicker),
-                               cell(ieee.rrw)};
+    const filter::Ieee952Fit& f = readings[static_cast<std::size_t>(i)].ieee;
+    std::string supported;
+    std::vector<CsvCell> cells{kSensors[i], i < 3 ? "deg/h" : "ug"};
+    for (int j = 0; j < filter::kIeee952Terms; ++j) {
+      const bool in = f.supported[static_cast<std::size_t>(j)];
+      cells.push_back(in ? CsvCell(f.model.coef[static_cast<std::size_t>(j)]) : CsvCell());
+      if (in) supported += (supported.empty() ? "" : " ") + std::string(filter::ieee952_symbol(j));
+    }
+    cells.emplace_back(supported);
+    for (const double lr : f.lr) cells.emplace_back(lr);
+    cells.insert(cells.end(), {CsvCell(f.lr_threshold), CsvCell(static_cast<double>(f.bumps.size()))});
     if (scenario) {
       const filter::NoiseModel truth = configured_noise(scenario->sim.noise, i);
-      cells.insert(cells.end(), {cell(truth.white), cell(truth.rrw), cell(truth.gm_sigma), cell(truth.gm_time_s)});
+      cells.insert(cells.end(), {CsvCell(truth.white), CsvCell(truth.rrw), CsvCell(truth.gm_sigma),
+                                 CsvCell(truth.gm_time_s)});
     } else {
       cells.insert(cells.end(), {CsvCell(), CsvCell(), CsvCell(), CsvCell()});
     }
     csv.write_cells(cells);
   }
+  csv.close();
+}
+
+/// DIR/allan_bumps.csv: one row per bump (filter::AllanBump): the sensor, the τ range of its
+/// points, the τ of its peak and the excess there (adev / model adev, and in dB).
+void write_bumps_csv(const std::filesystem::path& path, const std::array<Readings, 6>& readings) {
+  CsvWriter csv(path.string(), {"sensor", "tau_first_s", "tau_last_s", "tau_peak_s", "excess", "excess_db"});
+  for (int i = 0; i < 6; ++i)
+    for (const filter::AllanBump& b : readings[static_cast<std::size_t>(i)].ieee.bumps)
+      csv.write_cells({kSensors[i], b.tau_first_s, b.tau_last_s, b.tau_peak_s, b.excess, b.excess_db()});
   csv.close();
 }
 
@@ -192,8 +264,9 @@ Command add_allan(CLI::App& app) {
   CLI::App* sub = add_command(
       app, "allan",
       "Overlapping Allan deviation (IEEE Std 952) of static gyro and accelerometer data, from a log or from the "
-      "scenario simulated without rotation: print ARW/VRW, bias instability and rate random walk per sensor; write "
-      "DIR/allan.csv, allan_fit.csv (and DIR/scenario.resolved.yaml when simulated)");
+      "scenario simulated without rotation: fit the full IEEE 952 model (quantization, ARW/VRW, bias instability, "
+      "rate random walk, rate ramp) per sensor, print the terms the curve supports and the bumps no term explains; "
+      "write DIR/allan.csv, allan_fit.csv, allan_bumps.csv (and DIR/scenario.resolved.yaml when simulated)");
   opt->scenario.add_to(*sub, /*overrides=*/true);
   CLI::Option* log = sub->add_option("--log", opt->source.log_path,
                                      "static IMU log (CSV: t,dtheta_x,...,enc_x,enc_z); the gimbals must not move");
@@ -231,9 +304,12 @@ Command add_allan(CLI::App& app) {
                  << run.tau0_s * static_cast<double>(run.samples) << " s); overlapping Allan deviation at "
                  << curves[0].size() << " τ from " << curves[0].front().tau_s << " to " << curves[0].back().tau_s
                  << " s\n";
-            print_tables(text, curves, scenario);
+            std::array<Readings, 6> readings;
+            for (int i = 0; i < 6; ++i) readings[static_cast<std::size_t>(i)] = read_curve(curves[i]);
+            print_tables(text, curves, readings, scenario);
             write_csv(out.temp("allan.csv"), curves);
-            write_fit_csv(out.temp("allan_fit.csv"), curves, scenario);
+            write_fit_csv(out.temp("allan_fit.csv"), readings, scenario);
+            write_bumps_csv(out.temp("allan_bumps.csv"), readings);
             const std::filesystem::path resolved = scenario ? write_resolved_beside(*scenario, out) : "";
             text << "  curves     " << out.final_path("allan.csv").string() << '\n';
             if (scenario) text << "  scenario   " << resolved.string() << '\n';

@@ -585,22 +585,39 @@ def plot_allan(rep, folder, compare):
     fits = {}
     path = os.path.join(folder, "allan_fit.csv")
     if os.path.isfile(path):
-        f = read_csv(path, text_columns=("sensor", "unit"))
+        f = read_csv(path, text_columns=("sensor", "unit", "supported"))
         for i, s in enumerate(f["sensor"]):
             fits[s] = {k: f[k][i] for k in f if k not in ("sensor", "unit")}
+    bumps = {}
+    path = os.path.join(folder, "allan_bumps.csv")
+    if os.path.isfile(path):
+        b = read_csv(path, text_columns=("sensor",))
+        for i, s in enumerate(b["sensor"]):
+            bumps.setdefault(s, []).append((b["tau_first_s"][i], b["tau_last_s"][i], b["tau_peak_s"][i],
+                                            b["excess"][i], b["excess_db"][i]))
     tau = a["tau_s"]
     sensors = [("gyro_x", "gyro_x_deg_h"), ("gyro_y", "gyro_y_deg_h"), ("gyro_z", "gyro_z_deg_h"),
                ("accel_x", "accel_x_ug"), ("accel_y", "accel_y_ug"), ("accel_z", "accel_z_ug")]
     fig, axes = plt.subplots(2, 3, figsize=(15, 9), squeeze=False)
     rows = []
+    bump_rows = []
     c2 = 2.0 * math.log(2.0) / math.pi
     for ax, (s, col) in zip(axes.ravel(), sensors):
         gyro = s.startswith("gyro")
         unit = "°/h" if gyro else "µg"
         ax.loglog(tau, a[col], "o-", color="k", ms=3, lw=1.0, label="Allan deviation")
+        for k, (lo, hi, peak, excess, db) in enumerate(bumps.get(s, [])):
+            ax.axvspan(lo / 1.15, hi * 1.15, color="tab:purple", alpha=0.15,
+                       label="bump, left out of the fit" if k == 0 else None)
+            bump_rows.append([s, f"{lo:.4g} … {hi:.4g} s", f"{peak:.4g} s", f"×{excess:.3g} ({db:.2f} dB)"])
         if s in fits:
-            N, B, K = (0.0 if math.isnan(v) else v for v in
-                       (fits[s]["white_N"], fits[s]["bias_instability_B"], fits[s]["rate_random_walk_K"]))
+            # an unsupported term is an empty cell (NaN): no line, "unsupported" in the table
+            Q, N, B, K, R = (0.0 if math.isnan(v) else v for v in
+                             (fits[s]["quantization_Q"], fits[s]["white_N"], fits[s]["bias_instability_B"],
+                              fits[s]["rate_random_walk_K"], fits[s]["rate_ramp_R"]))
+            if Q > 0:
+                ax.loglog(tau, math.sqrt(3.0) * Q / tau, "--", color="tab:brown",
+                          label=(f"quantization Q = {Q:.3g}″" if gyro else f"quantization Q = {Q:.3g} µg·s"))
             if N > 0:
                 ax.loglog(tau, N / np.sqrt(tau), "--", color="tab:blue",
                           label=(f"ARW N = {N / 60:.3g} °/√h" if gyro else f"VRW N = {N:.3g} µg/√Hz"))
@@ -610,23 +627,40 @@ def plot_allan(rep, folder, compare):
             if K > 0:
                 ax.loglog(tau, K * np.sqrt(tau / 3.0), "--", color="tab:red",
                           label=(f"RRW K = {K * 60:.3g} °/h/√h" if gyro else f"RRW K = {K:.3g} µg/√s"))
-            ax.loglog(tau, np.sqrt(N ** 2 / tau + c2 * B ** 2 + K ** 2 * tau / 3.0), "-", color="tab:green",
-                      lw=1.5, alpha=0.7, label="fitted model")
-            rows.append([s, f"{N / 60:.4g} °/√h" if gyro else f"{N:.4g} µg/√Hz", f"{B:.4g} {unit}",
-                         f"{K * 60:.4g} °/h/√h" if gyro else f"{K:.4g} µg/√s"])
+            if R > 0:
+                ax.loglog(tau, R * tau / math.sqrt(2.0), "--", color="tab:pink",
+                          label=(f"rate ramp R = {R * 3600:.3g} °/h/h" if gyro else f"rate ramp R = {R:.3g} µg/s"))
+            ax.loglog(tau, np.sqrt(3.0 * Q ** 2 / tau ** 2 + N ** 2 / tau + c2 * B ** 2 + K ** 2 * tau / 3.0 +
+                                   R ** 2 * tau ** 2 / 2.0), "-", color="tab:green", lw=1.5, alpha=0.7,
+                      label="fitted model")
+
+            def shown(v, text):
+                return text if v > 0 else "unsupported"
+
+            rows.append([s, shown(Q, f"{Q:.4g}″" if gyro else f"{Q:.4g} µg·s"),
+                         shown(N, f"{N / 60:.4g} °/√h" if gyro else f"{N:.4g} µg/√Hz"),
+                         shown(B, f"{B:.4g} {unit}"),
+                         shown(K, f"{K * 60:.4g} °/h/√h" if gyro else f"{K:.4g} µg/√s"),
+                         shown(R, f"{R * 3600:.4g} °/h/h" if gyro else f"{R:.4g} µg/s")])
         ax.set_title(s, fontsize=10)
         ax.set_xlabel("averaging time τ [s]")
         ax.set_ylabel(f"σ(τ) [{unit}]")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="best", fontsize=7)
-    fig.suptitle("Overlapping Allan deviation with the fitted IEEE 952 terms (N²/τ + (2 ln2/π) B² + K²τ/3)",
-                 fontsize=12)
+    fig.suptitle("Overlapping Allan deviation with the fitted IEEE 952 terms "
+                 "(3Q²/τ² + N²/τ + (2 ln2/π) B² + K²τ/3 + R²τ²/2)", fontsize=12)
     fig.tight_layout()
     rep.save(fig, "allan.png", "Allan deviation per sensor (log–log; gyros in °/h, accelerometers in µg) with the "
-             "fitted white-noise (ARW/VRW), bias-instability and rate-random-walk lines (allan.csv, allan_fit.csv).")
+             "fitted quantization, white-noise (ARW/VRW), bias-instability, rate-random-walk and rate-ramp lines of "
+             "the terms the curve supports, and the bumps left out of the fit shaded (allan.csv, allan_fit.csv, "
+             "allan_bumps.csv).")
     if rows:
         rep.sections.append("<h2>Fitted noise terms (allan_fit.csv)</h2>\n" +
-                            table_html(rows, ["sensor", "ARW / VRW N", "bias instability B", "rate random walk K"]))
+                            table_html(rows, ["sensor", "quantization Q", "ARW / VRW N", "bias instability B",
+                                              "rate random walk K", "rate ramp R"]))
+    if bump_rows:
+        rep.sections.append("<h2>Bumps left out of the fit (allan_bumps.csv)</h2>\n" +
+                            table_html(bump_rows, ["sensor", "τ range", "peak at", "excess at the peak"]))
 
 
 def plot_tune(rep, folder, compare):
