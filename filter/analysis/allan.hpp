@@ -149,8 +149,9 @@ struct AllanBump {
 
 struct Ieee952Options {
   /// significance level of the likelihood-ratio test that keeps a term (χ²(1) threshold
-  /// 10.83 at 1e-3)
-  double term_alpha = 1e-3;
+  /// 15.14 at 1e-4). Neighbouring points are correlated, so under the null the statistic has a
+  /// heavier tail than χ²(1) (the octave weighting does not remove it all): hence the small level.
+  double term_alpha = 1e-4;
   /// a point is above the model when its variance exceeds the model's upper (1 − bump_alpha)
   /// χ²(edf)/edf quantile
   double bump_alpha = 1e-4;
@@ -185,9 +186,12 @@ struct Ieee952Fit {
 /// Bumps (when `flag_bumps`): a point is above the model when adev²/model² exceeds the
 /// χ²(edf)/edf quantile at 1 − `bump_alpha` (Wilson–Hilferty). The contiguous range of such
 /// points around the most significant one (the largest ln(adev²/model²)·√(edf/2)) is left out and
-/// the model refitted, until no fitted point is above it; left-out points that then lie within
-/// their confidence are put back. The ranges still left out are the bumps, their excess against
-/// the final model. At least 6 points stay fitted. Throws std::invalid_argument when fewer than 2
+/// the model refitted, until no fitted point is above it; then a fitted neighbour of a left-out
+/// range is left out too when it lies above the model fitted without it (a bump's shoulder, which
+/// the fit through it had bent a term to take in); left-out points that lie within their
+/// confidence of the model fitted without them are put back (stopping where a point would go in
+/// and out by turns). The ranges still left out are the bumps, their excess against the final
+/// model. At least 6 points stay fitted. Throws std::invalid_argument when fewer than 2
 /// points have adev > 0.
 Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options = {});
 
