@@ -144,6 +144,17 @@ TEST(Ieee952, TermsHaveTheirClosedForms) {
   EXPECT_NEAR(filter::chi2_upper_over_nu(1e-3, 10.0) * 10.0 / 29.588, 1.0, 0.01);
   EXPECT_NEAR(filter::chi2_upper_over_nu(1e-3, 100.0) * 100.0 / 149.449, 1.0, 0.001);
   EXPECT_THROW(filter::fit_ieee952(AllanCurve{}), std::invalid_argument);
+  AllanCurve two(2);
+  two[0].tau_s = 1.0, two[0].adev = 1.0, two[0].edf = 10.0;
+  two[1].tau_s = 2.0, two[1].adev = 0.7, two[1].edf = 5.0;
+  filter::Ieee952Options bad;
+  bad.term_alpha = 0.0;
+  EXPECT_THROW(filter::fit_ieee952(two, bad), std::invalid_argument);
+  bad = {};
+  bad.bump_alpha = 1.0;
+  EXPECT_THROW(filter::fit_ieee952(two, bad), std::invalid_argument);
+  two[1].adev = 0.0;  // one usable point
+  EXPECT_THROW(filter::fit_ieee952(two), std::invalid_argument);
 }
 
 TEST(Ieee952, SyntheticTermsHaveTheirAllanVariance) {
