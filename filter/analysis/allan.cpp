@@ -418,8 +418,15 @@ Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options) {
   std::vector<std::size_t> valid;
   for (std::size_t i = 0; i < curve.size(); ++i)
     if (curve[i].adev > 0.0 && std::isfinite(curve[i].adev) && curve[i].tau_s > 0.0) valid.push_back(i);
-  require(valid.size() >= 2, "the IEEE 952 fit needs at least 2 points with adev > 0");
   const std::size_t n = valid.size();
+  Ieee952Fit out;
+  out.used.assign(curve.size(), false);
+  out.edf.assign(curve.size(), 0.0);
+  {
+    const double z = normal_upper(0.5 * options.term_alpha);
+    out.lr_threshold = z * z;
+  }
+  if (n < 2) return out;  // a noiseless sensor: no term
   // spacing weights, in octaves
   std::vector<double> octave(n, 1.0);
   for (std::size_t k = 0; k < n && n > 1; ++k) {
@@ -427,9 +434,6 @@ Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options) {
     const double span = std::log2(hi / lo) / (k == 0 || k + 1 == n ? 1.0 : 2.0);
     octave[k] = std::clamp(span, 1e-3, 1.0);
   }
-  const double z = normal_upper(0.5 * options.term_alpha);
-  Ieee952Fit out;
-  out.lr_threshold = z * z;
   std::vector<bool> fitted(n, true);
   std::vector<double> edf(n);
   for (std::size_t k = 0; k < n; ++k) edf[k] = curve[valid[k]].edf;
@@ -532,8 +536,6 @@ Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options) {
   out.model = model;
   out.lr = sel.lr;
   for (int j = 0; j < kTerms; ++j) out.supported[static_cast<std::size_t>(j)] = sel.set >> j & 1;
-  out.used.assign(curve.size(), false);
-  out.edf.assign(curve.size(), 0.0);
   for (std::size_t k = 0; k < n; ++k) out.used[valid[k]] = fitted[k], out.edf[valid[k]] = edf[k];
   for (std::size_t k = 0; k < n;) {
     if (fitted[k]) {

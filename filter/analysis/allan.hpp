@@ -191,8 +191,9 @@ struct Ieee952Fit {
 /// the fit through it had bent a term to take in); left-out points that lie within their
 /// confidence of the model fitted without them are put back (stopping where a point would go in
 /// and out by turns). The ranges still left out are the bumps, their excess against the final
-/// model. At least 6 points stay fitted. Throws std::invalid_argument when fewer than 2
-/// points have adev > 0.
+/// model. At least 6 points stay fitted. With fewer than 2 points of adev > 0 (a noiseless
+/// sensor) no term is supported and no point used. Throws std::invalid_argument for an alpha
+/// outside (0, 1).
 Ieee952Fit fit_ieee952(const AllanCurve& curve, const Ieee952Options& options = {});
 
 /// `model`'s exact Allan deviation at the points of `like` (m, τ, terms and edf kept).

@@ -143,7 +143,6 @@ TEST(Ieee952, TermsHaveTheirClosedForms) {
   // tail): χ²(10) 0.999 = 29.588, χ²(100) 0.999 = 149.449, χ²(1000) 0.9999 = 1178.2
   EXPECT_NEAR(filter::chi2_upper_over_nu(1e-3, 10.0) * 10.0 / 29.588, 1.0, 0.01);
   EXPECT_NEAR(filter::chi2_upper_over_nu(1e-3, 100.0) * 100.0 / 149.449, 1.0, 0.001);
-  EXPECT_THROW(filter::fit_ieee952(AllanCurve{}), std::invalid_argument);
   AllanCurve two(2);
   two[0].tau_s = 1.0, two[0].adev = 1.0, two[0].edf = 10.0;
   two[1].tau_s = 2.0, two[1].adev = 0.7, two[1].edf = 5.0;
@@ -153,8 +152,14 @@ TEST(Ieee952, TermsHaveTheirClosedForms) {
   bad = {};
   bad.bump_alpha = 1.0;
   EXPECT_THROW(filter::fit_ieee952(two, bad), std::invalid_argument);
-  two[1].adev = 0.0;  // one usable point
-  EXPECT_THROW(filter::fit_ieee952(two), std::invalid_argument);
+  // a noiseless sensor (adev 0 but at one point): no term, no point fitted
+  two[1].adev = 0.0;
+  for (const AllanCurve& c : {AllanCurve{}, two}) {
+    const Ieee952Fit none = filter::fit_ieee952(c);
+    for (int j = 0; j < filter::kIeee952Terms; ++j) EXPECT_FALSE(none.supported[static_cast<std::size_t>(j)]);
+    EXPECT_TRUE(none.bumps.empty());
+    EXPECT_EQ(none.used, std::vector<bool>(c.size(), false));
+  }
 }
 
 TEST(Ieee952, SyntheticTermsHaveTheirAllanVariance) {
