@@ -262,11 +262,4 @@ void check_memory(double need_bytes, const std::string& what, const std::string&
   throw InputError(what + msg + advice);
 }
 
-void require_paper_layout(const config::Scenario& scenario, const std::string& what) {
-  if (scenario.filter.layout != filter::LayoutKind::Paper)
-    throw InputError("filter.layout: " + what +
-                     " runs the paper layout only (21 states); layout '" + std::string(filter::layout_name(scenario.filter.layout)) + "' is supported by the online filter of "
-                     "rins calibrate so far. Set filter.layout: paper for this command");
-}
-
 }  // namespace rins::tools

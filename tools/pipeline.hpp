@@ -180,8 +180,5 @@ inline constexpr std::size_t kProgressEvery = 4096;
 /// Writes the resolved scenario into `out`; returns its final path.
 std::filesystem::path write_resolved_beside(const config::Scenario& scenario, OutputFolder& out);
 
-/// Throws InputError naming filter.layout when the scenario asks for a layout other than `paper`:
-/// `what` (e.g. "rins smooth") runs the paper layout only.
-void require_paper_layout(const config::Scenario& scenario, const std::string& what);
 
 }  // namespace rins::tools
