@@ -17,6 +17,13 @@ option(RINS_BUILD_TESTS "Build the test suite" ON)
 option(RINS_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(RINS_BUILD_PYTHON "Build the Python bindings into build/python (needs pybind11-dev, python3-dev)" ON)
 
+# Code for this machine's CPU only (-march=native: AVX2/FMA where there are): faster Eigen
+# kernels, binaries that may not run on another CPU. Off by default: the build is portable.
+option(RINS_NATIVE "Compile every target with -march=native (not portable)" OFF)
+if(RINS_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
 # Sanitizers for every target of the build, tests included (README "Sanitizers and fuzzing"):
 # e.g. -DRINS_SANITIZE=address,undefined. A finding stops the program (no recovery).
 set(RINS_SANITIZE "" CACHE STRING "Sanitizers for every target: a -fsanitize= list, e.g. address,undefined (empty: none)")
