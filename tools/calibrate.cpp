@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "filter/ekf.hpp"
 #include "tools/finite.hpp"
@@ -121,6 +123,40 @@ void check_filter_health(const Filter& f, filter::PushStatus status, const Sampl
     stream.fail_numerical(who, x.what());
   }
 }
+
+/// A pass run beside the filter over the same read of the source (calibrate's navigation with
+/// the prior, the paper fit's free-inertial pass). A failure stops the pass and is held: get()
+/// rethrows it where the pass used to run on its own read (after the filter), so that the
+/// filter's own errors come first and the outcome is that of the separate passes.
+template <class Pass>
+class HeldPass {
+ public:
+  template <class... A>
+  void start(A&&... args) {
+    run([&] { pass_.emplace(std::forward<A>(args)...); });
+  }
+  void push(const SampleStream& stream) {
+    if (pass_) run([&] { pass_->push(stream); });
+  }
+  /// The pass; rethrows its failure.
+  Pass& get() {
+    if (error_) std::rethrow_exception(error_);
+    return *pass_;
+  }
+
+ private:
+  template <class F>
+  void run(F&& f) {
+    try {
+      f();
+    } catch (...) {
+      error_ = std::current_exception();
+      pass_.reset();
+    }
+  }
+  std::optional<Pass> pass_;
+  std::exception_ptr error_;
+};
 
 /// The stages of the work and their share of the progress bar.
 ProgressFn stage(const ProgressFn& progress, double begin, double end) {
@@ -244,10 +280,23 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     save();
   }
 
-  // progress: filter, the two navigation passes, then the offline estimates
-  const double f_end = in.smooth ? 0.25 : in.fit ? 0.5 : 0.6, n_end = in.smooth ? 0.35 : in.fit ? 0.8 : 1.0;
+  // One read of the source for the filter, the navigation with the prior and the paper fit's
+  // free-inertial pass (run beside it); the navigation with the final calibration reads it again.
+  HeldPass<NavigatePass> nav_prior;
+  HeldPass<FitPass> fit_pass;
+  nav_prior.start(scenario, stream, src.has_truth(), scenario.prior, folder, "nav_prior.csv");
+  const filter::FitOptions fit_options = filter::fit_options_for(scenario.sim.site);
+  if (in.fit) fit_pass.start(scenario, src, fit_options, stream);
+  const auto beside = [&] {
+    save();
+    nav_prior.push(stream);
+    fit_pass.push(stream);
+  };
+
+  // progress: the filter pass (with the passes beside it), the final navigation, the smoother
+  const double f_end = in.smooth ? 0.3 : 0.7, n_end = in.smooth ? 0.4 : in.fit ? 0.95 : 1.0;
   filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
-    online_pass<L>(scenario, in, stream, folder, truth_now, save, stage(progress, 0.0, f_end), out);
+    online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
   });
   if (imu_log) {
     imu_log->close();
@@ -261,10 +310,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
                              " s, as the prior: section of a scenario (paste it there)");
   out.resolved_path = write_resolved_beside(scenario, folder);
 
-  const double n_mid = 0.5 * (f_end + n_end);
-  out.nav_prior = navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv", stage(progress, f_end, n_mid));
+  out.nav_prior = nav_prior.get().finish();
   out.nav_final = navigate_source(scenario, src, out.estimate.calibration, folder, "nav_final.csv",
-                                  stage(progress, n_mid, n_end));
+                                  stage(progress, f_end, n_end));
   // the offline stages: a failure leaves its column empty, the online result stands
   const auto offline = [&](const char* name, const auto& work) {
     try {
@@ -273,7 +321,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
       out.failures.push_back({name, e.what(), std::current_exception()});
     }
   };
-  const double s_end = in.fit ? 0.9 : 1.0;
+  const double s_end = in.fit ? 0.95 : 1.0;
   if (in.smooth && scenario.filter.layout != filter::LayoutKind::Paper)
     out.smoother_skipped = "smoother skipped: it runs the paper layout only (filter.layout: " + std::string(filter::layout_name(scenario.filter.layout)) + ")";
   else if (in.smooth)
@@ -288,7 +336,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   if (in.smooth && !out.smooth) folder.drop("smoothed_calibration.yaml");  // none, nor an earlier one
   if (in.fit)
     offline("paper fit", [&] {
-      out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
+      out.fit = fit_pass.get().finish(stream);
+      if (progress) progress(1.0);
     });
   return out;
 }

@@ -53,7 +53,7 @@ struct CalibrateSummary {
   std::string health_message;        ///< the last failed covariance check
   std::size_t samples = 0;           ///< pushed into the filter (t0 not counted)
   double t0 = 0.0, t1 = 0.0;
-  double wall_s = 0.0;               ///< of the filter pass
+  double wall_s = 0.0;               ///< of the filter pass (with the passes run beside it)
   NavigateSummary nav_prior, nav_final;
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit
@@ -73,12 +73,13 @@ std::string calibration_yaml(const models::ImuParameters& calibration, const std
 void write_calibration_yaml(const std::filesystem::path& path, const models::ImuParameters& calibration,
                             const std::string& comment);
 
-/// Runs the filter over the source, then navigates the source again with the prior and with the
-/// final calibration. Writes states.csv, calibration.yaml, nav_prior.csv, nav_final.csv,
+/// Runs the filter over the source and, beside it on the same read, the navigation with the prior
+/// and (with inputs.fit) the paper fit's free-inertial pass; then reads the source again to
+/// navigate it with the final calibration. Writes states.csv, calibration.yaml, nav_prior.csv, nav_final.csv,
 /// scenario.resolved.yaml (and imu.csv, truth.csv with save_log) into `out` (committed by the
 /// caller; inputs.out_dir is not used). Throws LogError on bad input. Then, as asked, the
-/// iterated smoother (smoothed_calibration.yaml beside the rest) and the paper's fit over the
-/// same source; the failure of one of these is recorded in `failures`, not thrown (the online
+/// iterated smoother (smoothed_calibration.yaml beside the rest, its own reads) and the paper's
+/// fit (solved from the first read); the failure of one of these is recorded in `failures`, not thrown (the online
 /// result stands; an earlier smoothed_calibration.yaml is then removed at commit).
 CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInputs& inputs, OutputFolder& out,
                            const ProgressFn& progress = {});

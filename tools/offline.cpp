@@ -32,69 +32,82 @@ void check_smoothing(const filter::IteratedSmoothing& r) {
 
 }  // namespace
 
+FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
+                 const SampleStream& stream)
+    : scenario_(scenario),
+      source_(source),
+      options_(options),
+      navigator_(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior, scenario.nav.vertical),
+      fit_(options_),
+      feed_(scenario.sim.site.position),
+      // the IMU axes against the site attitude: at rest the specific force over the first second,
+      // taken to n with C_b^n(site) C_s^b(encoders), points up; an FRD log read as FLU points down
+      C_b_n_(models::C_b_to_n(scenario.sim.site)) {
+  out_.t0 = stream.sample().t;
+  fit_.push(feed_.start(navigator_, stream.sample(), v_true(stream)));
+}
+
+Eigen::Vector3d FitPass::v_true(const SampleStream& stream) {  // the base is at rest without a truth
+  const models::TruthState* truth = stream.truth();
+  if (!truth) return Eigen::Vector3d::Zero();
+  bias_sum_ += truth->accel_bias_s;
+  return truth->v_n;
+}
+
+void FitPass::check_axes() {
+  if (axes_checked_ || !(elapsed_ > 0.0)) return;
+  axes_checked_ = true;
+  const double f_up = f_sum_.z() / elapsed_;
+  if (f_up < 0.5 * options_.g) {
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "fit: at rest the specific force over the first %.2f s points %s in the site's frame (f_U = %.3f "
+                  "m/s^2): the IMU axes disagree with the site attitude (an FRD log needs site roll_deg 180 and its "
+                  "heading, or its axes converted; docs/DESIGN.md 3.3)",
+                  elapsed_, f_up < 0.0 ? "down" : "sideways", f_up);
+    throw InputError(msg);
+  }
+}
+
+void FitPass::push(const SampleStream& stream) {
+  if (!axes_checked_) {
+    if (stream.sample().t - out_.t0 <= 1.0) {
+      f_sum_ += C_b_n_ * rotation::C_s_to_b(stream.sample().enc_x, stream.sample().enc_z) * stream.sample().dvel;
+      elapsed_ = stream.sample().t - out_.t0;
+    } else {
+      check_axes();
+    }
+  }
+  stream.guard([&] { navigator_.push(stream.sample()); });
+  check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
+  fit_.push(feed_.next(navigator_, v_true(stream)));
+  ++out_.samples;
+}
+
+FitRun FitPass::finish(const SampleStream& stream) {
+  check_axes();
+  out_.t1 = stream.sample().t;
+  out_.result = fit_.solve();
+  out_.wall_s = clock_.seconds();
+  out_.have_truth = source_.has_truth();
+  std::optional<filter::CalibrationTruth> truth;
+  if (out_.have_truth)  // parameters from the simulation or the scenario; the mean bias over the run
+    truth = filter::CalibrationTruth{source_.simulated() ? source_.simulation.truth : scenario_.sim.truth, std::nullopt,
+                                     bias_sum_ / static_cast<double>(stream.count())};
+  out_.table = filter::fit_table(out_.result, scenario_.prior, truth);
+  check_table(out_.table, "paper fit");
+  return out_;
+}
+
 FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
                   const ProgressFn& progress) {
-  const WallClock clock;
   SampleStream stream(source);
-  nav::Navigator navigator(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior,
-                           scenario.nav.vertical);
-  filter::PaperFit fit(options);
-  filter::FitFeed feed(scenario.sim.site.position);
-  Eigen::Vector3d bias_sum = Eigen::Vector3d::Zero();
-  const auto v_true = [&]() -> Eigen::Vector3d {  // the base is at rest without a truth
-    const models::TruthState* truth = stream.truth();
-    if (!truth) return Eigen::Vector3d::Zero();
-    bias_sum += truth->accel_bias_s;
-    return truth->v_n;
-  };
-  FitRun out;
-  out.t0 = stream.sample().t;
-  // the IMU axes against the site attitude: at rest the specific force over the first second,
-  // taken to n with C_b^n(site) C_s^b(encoders), points up; an FRD log read as FLU points down
-  const Eigen::Matrix3d C_b_n = models::C_b_to_n(scenario.sim.site);
-  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
-  double elapsed = 0.0;
-  bool axes_checked = false;
-  const auto check_axes = [&] {
-    if (axes_checked || !(elapsed > 0.0)) return;
-    axes_checked = true;
-    const double f_up = f_sum.z() / elapsed;
-    if (f_up < 0.5 * options.g) {
-      char msg[320];
-      std::snprintf(msg, sizeof msg,
-                    "fit: at rest the specific force over the first %.2f s points %s in the site's frame (f_U = %.3f "
-                    "m/s^2): the IMU axes disagree with the site attitude (an FRD log needs site roll_deg 180 and its "
-                    "heading, or its axes converted; docs/DESIGN.md 3.3)",
-                    elapsed, f_up < 0.0 ? "down" : "sideways", f_up);
-      throw InputError(msg);
-    }
-  };
-  fit.push(feed.start(navigator, stream.sample(), v_true()));
+  FitPass pass(scenario, source, options, stream);
   while (stream.next()) {
-    if (!axes_checked) {
-      if (stream.sample().t - out.t0 <= 1.0) {
-        f_sum += C_b_n * rotation::C_s_to_b(stream.sample().enc_x, stream.sample().enc_z) * stream.sample().dvel;
-        elapsed = stream.sample().t - out.t0;
-      } else {
-        check_axes();
-      }
-    }
-    stream.guard([&] { navigator.push(stream.sample()); });
-    check_navigation(navigator.state(), stream, "paper fit: navigation with the prior");
-    fit.push(feed.next(navigator, v_true()));
-    if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
+    pass.push(stream);
+    if (progress && stream.count() % kProgressEvery == 1) progress(stream.fraction());
   }
-  check_axes();
-  out.t1 = stream.sample().t;
-  out.result = fit.solve();
-  out.wall_s = clock.seconds();
-  out.have_truth = source.has_truth();
-  std::optional<filter::CalibrationTruth> truth;
-  if (out.have_truth)  // parameters from the simulation or the scenario; the mean bias over the run
-    truth = filter::CalibrationTruth{source.simulated() ? source.simulation.truth : scenario.sim.truth, std::nullopt,
-                                     bias_sum / static_cast<double>(stream.count())};
-  out.table = filter::fit_table(out.result, scenario.prior, truth);
-  check_table(out.table, "paper fit");
+  FitRun out = pass.finish(stream);
   if (progress) progress(1.0);
   return out;
 }

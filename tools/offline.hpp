@@ -35,6 +35,40 @@ struct FitRun : OfflineRun {
 FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
                   const ProgressFn& progress = {});
 
+/// The work of fit_source one sample at a time, so that it can run beside other work over the
+/// same SampleStream (calibrate: beside the filter, one read of the log). Construct it with the
+/// stream at its first sample, call push() after every stream.next(), finish() at the end.
+/// Throws as fit_source (push: InputError when the IMU axes disagree with the site, LogError,
+/// NumericalError).
+class FitPass {
+ public:
+  FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
+          const SampleStream& stream);
+  FitPass(const FitPass&) = delete;
+  FitPass& operator=(const FitPass&) = delete;
+  void push(const SampleStream& stream);
+  /// Solves the fit; its table (wall_s: since construction).
+  FitRun finish(const SampleStream& stream);
+
+ private:
+  Eigen::Vector3d v_true(const SampleStream& stream);
+  void check_axes();
+
+  const config::Scenario& scenario_;
+  const SampleSource& source_;
+  filter::FitOptions options_;
+  WallClock clock_;
+  nav::Navigator navigator_;
+  filter::PaperFit fit_;
+  filter::FitFeed feed_;
+  Eigen::Vector3d bias_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d C_b_n_;
+  Eigen::Vector3d f_sum_ = Eigen::Vector3d::Zero();
+  double elapsed_ = 0.0;
+  bool axes_checked_ = false;
+  FitRun out_;
+};
+
 struct SmoothOptions {
   filter::SmootherKind kind = filter::SmootherKind::Batch;
   filter::BatchSmoother::Method method = filter::BatchSmoother::Method::Supernodal;

@@ -164,42 +164,62 @@ void check_navigation(const nav::NavState& x, const SampleStream& stream, const 
 
 // ---- navigation ------------------------------------------------------------------------------
 
+NavigatePass::NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
+                           const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name)
+    : who_("navigation (" + name + ")"),
+      out_([&] {
+        NavigateSummary s;
+        s.have_truth = have_truth;
+        s.nav_path = folder.final_path(name);
+        s.initial_state = initial_nav_state(scenario, stream.sample());
+        s.t0 = stream.sample().t;
+        return s;
+      }()),
+      writer_(folder.temp(name).string(), have_truth),
+      navigator_(out_.initial_state, stream.sample(), calibration, scenario.nav.vertical) {
+  record(stream);
+}
+
+void NavigatePass::push(const SampleStream& stream) {
+  stream.guard([&] { navigator_.push(stream.sample()); });
+  record(stream);
+}
+
+void NavigatePass::record(const SampleStream& stream) {
+  const nav::NavState& x = navigator_.state();
+  check_navigation(x, stream, who_);
+  writer_.write(x, stream.truth());
+  ++out_.rows;
+  out_.max_horizontal_speed_m_s = std::max(out_.max_horizontal_speed_m_s, std::hypot(x.v_n.x(), x.v_n.y()));
+  if (out_.have_truth) {
+    const NavErrors& e = writer_.last_errors();
+    const double dv_h = std::hypot(e.dv_n.x(), e.dv_n.y());
+    out_.max_horizontal_velocity_error_m_s = std::max(out_.max_horizontal_velocity_error_m_s, dv_h);
+    out_.final_horizontal_velocity_error_m_s = dv_h;
+    out_.max_abs_attitude_error_rad = out_.max_abs_attitude_error_rad.cwiseMax(e.phi_n.cwiseAbs());
+    out_.final_attitude_error_rad = e.phi_n;
+    out_.final_horizontal_position_error_m = std::hypot(e.dp_n.x(), e.dp_n.y());
+  }
+}
+
+NavigateSummary NavigatePass::finish() {
+  writer_.close();
+  out_.final_state = navigator_.state();
+  out_.t1 = out_.final_state.t;
+  out_.wall_s = clock_.seconds();
+  return out_;
+}
+
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& folder,
                                 const std::string& name, const ProgressFn& progress) {
-  const std::string who = "navigation (" + name + ")";
-  const WallClock clock;
   SampleStream stream(source);  // bad input at the start is reported before anything is written
-  NavigateSummary out;
-  out.have_truth = source.has_truth();
-  out.nav_path = folder.final_path(name);
-  NavWriter writer(folder.temp(name).string(), out.have_truth);
-
-  out.initial_state = initial_nav_state(scenario, stream.sample());
-  out.t0 = stream.sample().t;
-  nav::Navigator navigator(out.initial_state, stream.sample(), calibration, scenario.nav.vertical);
-  for (bool first = true; first || stream.next(); first = false) {
-    if (!first) stream.guard([&] { navigator.push(stream.sample()); });
-    const nav::NavState& x = navigator.state();
-    check_navigation(x, stream, who);
-    writer.write(x, stream.truth());
-    ++out.rows;
-    out.max_horizontal_speed_m_s = std::max(out.max_horizontal_speed_m_s, std::hypot(x.v_n.x(), x.v_n.y()));
-    if (out.have_truth) {
-      const NavErrors& e = writer.last_errors();
-      const double dv_h = std::hypot(e.dv_n.x(), e.dv_n.y());
-      out.max_horizontal_velocity_error_m_s = std::max(out.max_horizontal_velocity_error_m_s, dv_h);
-      out.final_horizontal_velocity_error_m_s = dv_h;
-      out.max_abs_attitude_error_rad = out.max_abs_attitude_error_rad.cwiseMax(e.phi_n.cwiseAbs());
-      out.final_attitude_error_rad = e.phi_n;
-      out.final_horizontal_position_error_m = std::hypot(e.dp_n.x(), e.dp_n.y());
-    }
-    if (progress && out.rows % kProgressEvery == 0) progress(stream.fraction());
+  NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name);
+  while (stream.next()) {
+    pass.push(stream);
+    if (progress && stream.count() % kProgressEvery == 0) progress(stream.fraction());
   }
-  writer.close();
-  out.final_state = navigator.state();
-  out.t1 = out.final_state.t;
-  out.wall_s = clock.seconds();
+  NavigateSummary out = pass.finish();
   if (progress) progress(1.0);
   return out;
 }

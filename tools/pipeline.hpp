@@ -13,6 +13,7 @@
 
 #include "config/scenario.hpp"
 #include "models/simulator.hpp"
+#include "nav/navigator.hpp"
 #include "nav/strapdown.hpp"
 #include "tools/csv.hpp"
 #include "tools/log_io.hpp"
@@ -22,6 +23,15 @@ namespace rins::tools {
 
 /// Called now and then with the fraction of the work done, in [0, 1].
 using ProgressFn = std::function<void(double fraction)>;
+
+/// Measures wall time from construction.
+class WallClock {
+ public:
+  double seconds() const;
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
 
 /// Name of the resolved scenario written beside every output.
 inline constexpr const char* kResolvedScenarioFile = "scenario.resolved.yaml";
@@ -158,21 +168,37 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
 NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& inputs,
                              const ProgressFn& progress = {});
 
+/// The free-inertial navigation of navigate_source one sample at a time, so that it can run
+/// beside other work over the same SampleStream (calibrate: beside the filter, one read of the
+/// log). Construct it with the stream at its first sample (the row t0 is written then), call
+/// push() after every stream.next(), finish() at the end. Throws as navigate_source.
+class NavigatePass {
+ public:
+  NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
+               const models::ImuParameters& calibration, OutputFolder& out, const std::string& name);
+  NavigatePass(const NavigatePass&) = delete;
+  NavigatePass& operator=(const NavigatePass&) = delete;
+  /// Navigates the stream's current sample and writes its row.
+  void push(const SampleStream& stream);
+  /// Closes the file; the summary (wall_s: since construction).
+  NavigateSummary finish();
+
+ private:
+  void record(const SampleStream& stream);
+
+  std::string who_;
+  WallClock clock_;
+  NavigateSummary out_;
+  NavWriter writer_;
+  nav::Navigator navigator_;
+};
+
 /// Free-inertial navigation of `source` with `calibration` as the compensation, from
 /// initial_nav_state and with the scenario's vertical-channel settings; writes the file `name`
 /// of `out` (with the error columns when the source has a truth). Throws LogError on bad input.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
                                 const ProgressFn& progress = {});
-
-/// Measures wall time from construction.
-class WallClock {
- public:
-  double seconds() const;
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 /// Progress is reported every this many samples.
 inline constexpr std::size_t kProgressEvery = 4096;
