@@ -90,6 +90,11 @@ add_test(NAME cli_calibrate
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/calibrate
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_calibrate PROPERTIES TIMEOUT 600)
+# tests/bench/peer_compare.sh against a stand-in peer (rins navigate on the kf-gins conversion)
+add_test(NAME cli_peer_compare
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench/check_peer_compare.sh $<TARGET_FILE:rins>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_peer_compare PROPERTIES TIMEOUT 1200 LABELS long)
 rins_cli_test(cli_calibrate_log_truth 0 "truth: parameters from the scenario, biases and states from the truth file"
   calibrate --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --out ${RINS_CLI_OUT}/cal_log)
 rins_cli_test(cli_calibrate_log_no_truth 0 "^parameter +online +±3σ +smoothed +±3σ +paper fit +±3σ +unit$"
