@@ -5,7 +5,10 @@
 # The data: the shipped scenario (config/zhang2015.yaml) simulated once by `rins simulate` at
 # --rate-hz for --duration-s (default 1 h at 200 Hz), converted by `rins convert` to the peer's
 # format (--peer-format, default kf-gins: the text format of KF-GINS) and to rins' own
-# (--rins-format, default rins-bin). Each run i of --runs times both commands, rins first when i
+# (--rins-format, default rins-bin). kf-gins and psins hold a fixed IMU only (no encoder
+# angles), so for them the peer's data is the same scenario, seed, rate and length simulated
+# with the gimbals at rest (rotation.start_dwell_s beyond the run): the same number of samples
+# and noise, not the same rotation. Each run i of --runs times both commands, rins first when i
 # is odd and the peer first when it is even (paired, alternating, so that a drift of the
 # machine's load falls on both). In PEER_COMMAND the word {log} is replaced by the peer's data
 # file and {out} by an empty output directory of that run.
@@ -31,7 +34,7 @@
 set -euo pipefail
 
 usage() {
-  sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,32p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
@@ -92,8 +95,17 @@ if [[ ! -f $data/done ]]; then
   edit_scenario "$scenario_in" "$data/scenario.yaml"
   run "$rins" simulate --config "$data/scenario.yaml" --duration-s "$duration" --out "$data/sim"
   run "$rins" convert --log "$data/sim/imu.csv" --out-format "$rins_format" --out "$data/rins.log"
-  run "$rins" convert --log "$data/sim/imu.csv" --out-format "$peer_format" --out "$data/peer.log"
-  rm -f "$data/sim/truth.csv"
+  peer_sim=$data/sim
+  if [[ $peer_format == kf-gins || $peer_format == psins ]]; then
+    [[ $(grep -c '^  start_dwell_s: ' "$data/scenario.yaml" || true) == 1 ]] ||
+      { echo "peer_compare.sh: $scenario_in: expected one rotation start_dwell_s line" >&2; exit 1; }
+    sed "s/^  start_dwell_s: .*/  start_dwell_s: $(awk -v d="$duration" 'BEGIN { print d + 1 }')/" \
+      "$data/scenario.yaml" >"$data/scenario_fixed.yaml"
+    run "$rins" simulate --config "$data/scenario_fixed.yaml" --duration-s "$duration" --out "$data/sim_fixed"
+    peer_sim=$data/sim_fixed
+  fi
+  run "$rins" convert --log "$peer_sim/imu.csv" --out-format "$peer_format" --out "$data/peer.log"
+  rm -f "$data"/sim*/truth.csv "$data/sim_fixed/imu.csv"
   touch "$data/done"
 fi
 # the calibrate run's scenario: the simulated one, with --propagation-rate-hz if given
