@@ -190,6 +190,37 @@ PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
   if (!finite) return PushStatus::NonFiniteSample;
   if (!(s.t > t_last_)) return PushStatus::TimeNotIncreasing;
   unhealthy_now_ = false;
+  return step(s, /*updates=*/true, nullptr);
+}
+
+template <class L>
+PushStatus CalibrationFilterT<L>::push_bridged(std::span<const models::ImuSample> bridged,
+                                               const GapBounds& bounds) noexcept {
+  if (bridged.empty()) return PushStatus::Ok;
+  double t = t_last_;
+  double w_max = 0.0, f_max = 0.0;
+  for (const models::ImuSample& s : bridged) {
+    const bool finite = std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() &&
+                        std::isfinite(s.enc_x) && std::isfinite(s.enc_z);
+    if (!finite) return PushStatus::NonFiniteSample;
+    if (!(s.t > t)) return PushStatus::TimeNotIncreasing;
+    const double h = s.t - t;
+    w_max = std::max(w_max, s.dtheta.norm() / h);
+    f_max = std::max(f_max, s.dvel.norm() / h);
+    t = s.t;
+  }
+  const double h = (bridged.back().t - t_last_) / static_cast<double>(bridged.size());
+  const GapVariance inflation = gap_variance(static_cast<std::uint32_t>(bridged.size()), h, w_max, f_max,
+                                             cfg_.noise.gyro_arw, cfg_.noise.accel_vrw, bounds);
+  unhealthy_now_ = false;
+  for (std::size_t i = 0; i < bridged.size(); ++i)
+    step(bridged[i], /*updates=*/false, i + 1 == bridged.size() ? &inflation : nullptr);
+  gap_hold_ = kGapHoldSamples;
+  return unhealthy_now_ ? PushStatus::CovarianceUnhealthy : PushStatus::Ok;
+}
+
+template <class L>
+PushStatus CalibrationFilterT<L>::step(const models::ImuSample& s, bool updates, const GapVariance* inflation) noexcept {
   gimbal_before_ = nav_.last_encoder().at_end;  // of the previous sample (zero before the first)
   nav_.advance(s);  // nav_'s own time is t_last_: the checks above are its preconditions
   const double dt = s.t - t_last_;
@@ -216,14 +247,14 @@ PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
   since_zupt_ += dt;
   const bool due_zupt = since_zupt_ >= zupt_period - 1e-9;
   const bool due_prop = steps_.elapsed() >= prop_period - 1e-9;
-  if (due_prop || due_zupt) propagate();
-  if (due_zupt) {
+  if (due_prop || due_zupt || inflation != nullptr) propagate(inflation);
+  if (due_zupt && updates) {
     since_zupt_ = 0.0;
     bool any = false;
     if (!stationary_) {
       ++stats_.zupt_not_stationary;
     } else {
-      if (compensation_unreliable())
+      if (compensation_unreliable() || gap_hold_ > 0)
         ++stats_.zupt_skipped;
       else
         any |= zupt();
@@ -231,6 +262,7 @@ PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
     }
     if (any && cfg_.feedback) inject();
   }
+  if (updates && gap_hold_ > 0) --gap_hold_;
   return unhealthy_now_ ? PushStatus::CovarianceUnhealthy : PushStatus::Ok;
 }
 
@@ -249,11 +281,15 @@ std::string CalibrationFilterT<L>::refusal_message(PushStatus st, const models::
 }
 
 template <class L>
-void CalibrationFilterT<L>::propagate() {
+void CalibrationFilterT<L>::propagate(const GapVariance* inflation) {
   const nav::NavState& x = nav_.state();
   if (std::abs(x.position.lat_rad - earth_.lat_rad) > 1e-7 || std::abs(x.position.height_m - earth_.height_m) > 1.0)
     earth_ = models::earth::local(x.position.lat_rad, x.position.height_m);
   steps_.build(earth_, x.v_n, t_last_, step_, nav_.strapdown().vertical_k1(), nav_.strapdown().vertical_k2());
+  if (inflation != nullptr) {  // the bridged gap's error, entering at the end of the step (DESIGN §3.5)
+    seg<L::att>(step_.q).array() += inflation->angle_rad2;
+    seg<L::vel>(step_.q).array() += inflation->velocity_m2_s2;
+  }
   step_.propagate(P_, scratch_);
   if (!cfg_.feedback) step_.propagate(dx_);
   if (observer_) observer_->on_step(step_);
@@ -593,7 +629,7 @@ template <class L>
 template <class A, class Self>
 void CalibrationFilterT<L>::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, typename ErrorStepBuilder::Snapshot& steps) {
   a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.comp_terms_, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,
-    f.unhealthy_now_, f.stationary_, f.t_last_, f.gimbal_before_);
+    f.unhealthy_now_, f.stationary_, f.t_last_, f.gimbal_before_, f.gap_hold_);
 }
 
 template <class L>

@@ -21,6 +21,7 @@
 
 #include "filter/ekf.hpp"
 #include "filter/error_model.hpp"
+#include "filter/gap_noise.hpp"
 #include "filter/propagation.hpp"
 #include "filter/layout_ops.hpp"
 #include "filter/state_layout.hpp"
@@ -232,6 +233,19 @@ class CalibrationFilterT {
   /// A refused sample (NonFiniteSample, TimeNotIncreasing) leaves the filter exactly as it was.
   [[nodiscard]] PushStatus push(const models::ImuSample& sample) noexcept;
 
+  /// Bridge a gap of a log (docs/DESIGN.md §3.5): `bridged` are the estimates of the samples
+  /// lost after the last pushed one (nav::bridge_gap, equally spaced by h), to be followed by a
+  /// push() of the first sample after the gap. Each is navigated and enters the error model as
+  /// a pushed sample does, with no ZUPT and no known-position update among them (a ZUPT falling
+  /// due inside the gap is made at the next pushed sample); after the last one the covariance is
+  /// propagated and inflated by the error of the estimate, gap_variance (filter/gap_noise.hpp)
+  /// with |ω| and |f| bounded by the bridged samples, on the attitude and velocity variances
+  /// (per axis; the step's Qd carries it, so an observer sees it). Refused (the filter unchanged)
+  /// when a sample is not finite or the times do not increase; an empty span is a no-op (Ok).
+  /// The ZUPTs of the next 3 pushed samples are withheld (counted in stats().zupt_skipped): their
+  /// encoder-derived gimbal rates still rest on bridged encoder angles.
+  [[nodiscard]] PushStatus push_bridged(std::span<const models::ImuSample> bridged, const GapBounds& bounds) noexcept;
+
   /// The host's view of the base: true (the default) = standing still, ZUPTs at every due epoch;
   /// false = moving, no ZUPT and no known-position update (counted in stats().zupt_not_stationary),
   /// while the covariance keeps propagating. Takes effect from the next pushed sample.
@@ -287,7 +301,8 @@ class CalibrationFilterT {
   std::string refusal_message(PushStatus status, const models::ImuSample& sample) const;
 
  private:
-  void propagate();
+  PushStatus step(const models::ImuSample& sample, bool updates, const GapVariance* inflation) noexcept;
+  void propagate(const GapVariance* inflation = nullptr);
   bool zupt();
   bool known_position_update();
   template <Block B>
@@ -323,6 +338,11 @@ class CalibrationFilterT {
   // The encoder estimates of the previous sample, for the ZUPT skip rule (compensation_unreliable
   // in the .cpp explains it).
   rotation::GimbalState gimbal_before_;
+  // Pushed samples after a bridged gap whose ZUPT is withheld: the encoder rates of the lever-arm
+  // compensation come from a cubic through the last four encoder angles (nav/navigator.hpp), which
+  // holds bridged (interpolated) angles for kGapHoldSamples samples after the gap.
+  static constexpr int kGapHoldSamples = 3;
+  int gap_hold_ = 0;
 };
 
 using CalibrationFilter = CalibrationFilterT<DefaultLayout>;

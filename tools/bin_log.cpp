@@ -78,6 +78,8 @@ BinLogReader::BinLogReader(std::string path, std::span<const std::string_view> r
     : path_(std::move(path)), options_(options) {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
+  if (options_.gaps == GapPolicy::Bridge && options_.max_interval_ratio == 0.0)
+    throw std::invalid_argument("--gaps bridge needs the interval check (--max-interval-ratio > 1, not 0): it finds the gaps");
   file_.reset(std::fopen(path_.c_str(), "rb"));
   if (!file_) throw LogError(path_ + ": cannot open: " + std::strerror(errno));
   std::setvbuf(file_.get(), nullptr, _IONBF, 0);  // blocks are read whole, straight into memory
@@ -222,7 +224,7 @@ const double* BinLogReader::next() {
   }
   for (std::size_t i = 0; i < record_.size(); ++i)
     if (!std::isfinite(record_[i])) fail("column '" + columns_[i] + "': a value that is not finite");
-  time_.check(record_[0], columns_[0], options_.max_interval_ratio, [&](const std::string& why) { fail(why); });
+  time_.check(record_[0], columns_[0], options_, [&](const std::string& why) { fail(why); });
   return record_.data();
 }
 

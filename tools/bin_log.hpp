@@ -53,6 +53,8 @@ class BinLogReader {
   std::uint64_t bytes_read() const { return consumed_; }
   std::uint64_t file_size() const { return file_size_; }
   const CsvReaderOptions& options() const { return options_; }
+  /// Missing samples between the record last returned and the one before it (GapPolicy::Bridge).
+  std::uint32_t gap() const { return time_.gap(); }
   /// Throws LogError `<file>:offset <offset()>: <reason> (record <n>)`.
   [[noreturn]] void fail(const std::string& reason) const;
   [[noreturn]] void fail_at(std::uint64_t offset, const std::string& reason) const;

@@ -145,7 +145,13 @@ void online_pass(const config::Scenario& scenario, const CalibrateInputs& in, Sa
   out.states_path = folder.final_path("states.csv");
   StatesWriter<L> states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior, stream);
   states.offer(f, truth_now(), stream.truth());
+  const filter::GapBounds bounds = gap_bounds(scenario);
   while (stream.next()) {
+    if (!stream.bridge().empty()) {  // a bridged gap before this sample (--gaps bridge)
+      const filter::PushStatus gst = f.push_bridged(stream.bridge(), bounds);
+      if (!filter::consumed(gst)) stream.fail("bridging the gap before this row: " + f.refusal_message(gst, stream.bridge().front()));
+      check_filter_health(f, gst, stream);
+    }
     const filter::PushStatus st = f.push(stream.sample());
     if (!filter::consumed(st)) stream.fail(f.refusal_message(st, stream.sample()));
     check_filter_health(f, st, stream);
@@ -154,6 +160,8 @@ void online_pass(const config::Scenario& scenario, const CalibrateInputs& in, Sa
     if (filter_progress && stream.count() % kProgressEvery == 0) filter_progress(stream.fraction());
   }
   states.finish(f, truth_now(), stream.truth());
+  out.gaps = stream.gap_report();
+  out.gaps_path = write_gaps_csv(out.gaps, folder);
   out.samples = f.stats().samples;
   out.t1 = stream.sample().t;
   const filter::EstimateT<L> e = f.estimate();
@@ -276,6 +284,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   const double s_end = in.fit ? 0.9 : 1.0;
   if (in.smooth && scenario.filter.layout != filter::LayoutKind::Paper)
     out.smoother_skipped = "smoother skipped: it runs the paper layout only (filter.layout: " + std::string(filter::layout_name(scenario.filter.layout)) + ")";
+  else if (in.smooth && !src.simulated() && src.reader.gaps == GapPolicy::Bridge)
+    out.smoother_skipped = "smoother skipped: it does not bridge gaps (--gaps bridge) yet";
   else if (in.smooth)
     offline("smoother", [&] {
       SmoothRun run = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));

@@ -59,7 +59,8 @@ struct CalibrateSummary {
   std::optional<FitRun> fit;         ///< with inputs.fit
   std::vector<StageFailure> failures;  ///< offline stages that failed (their column is then empty)
   std::string smoother_skipped;        ///< why the smoother did not run although asked (empty: it ran)
-  std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;
+  GapReport gaps;                      ///< the gap policy and the gaps bridged
+  std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path, gaps_path;
 };
 
 /// Column names of states.csv: t, then per state of the layout's state_names — navigation

@@ -97,6 +97,28 @@ void add_log_format_option(CLI::App& app, SampleSource& source, CLI::Option* log
       ->needs(log);
 }
 
+void add_gap_options(CLI::App& app, CsvReaderOptions& reader, CLI::Option* log) {
+  app.add_option_function<std::string>(
+         "--gaps", [&reader](const std::string& name) { reader.gaps = parse_gap_policy(name); },
+         "what a gap in the log (rows lost: an interval beyond --max-interval-ratio) does: reject refuses the log at "
+         "its first gap (file:line); bridge continues across a gap of a whole number of missing intervals, up to "
+         "--max-gap, propagating over it with the covariance inflated for the lost increments (docs/DESIGN.md 3.5), "
+         "and reports every gap (gaps.csv); default reject")
+      ->type_name("reject|bridge")
+      ->check(CLI::IsMember({"reject", "bridge"}))
+      ->needs(log);
+  app.add_option_function<double>(
+         "--max-gap",
+         [&reader](double n) {
+           if (!(n >= 0.0 && n <= 1e6 && n == std::floor(n)))
+             throw CLI::ValidationError("--max-gap", "must be a whole number of missing samples >= 0, not " + format_double(n));
+           reader.max_gap = static_cast<std::uint32_t>(n);
+         },
+         "--gaps bridge: the most samples a bridged gap may miss (a longer gap refuses the log); default 10")
+      ->type_name("N")
+      ->needs(log);
+}
+
 void use_log_mapping(SampleSource& source, const config::Scenario& scenario) { source.log_format.map = scenario.log; }
 
 void LogOptions::add_to(CLI::App& app, bool required, const std::string& truth_help) {
@@ -113,6 +135,7 @@ void LogOptions::add_to(CLI::App& app, bool required, const std::string& truth_h
       ->capture_default_str()
       ->check(bounded(0.0, 1e6))
       ->needs(log);
+  add_gap_options(app, source.reader, log);
   app.add_option("--max-rate-deg-s", source.reader.max_rate_deg_s,
                  "reject a sample whose gyro or encoder rate exceeds this, deg/s (0: no check)")
       ->capture_default_str()

@@ -53,7 +53,11 @@ void add_log_format_option(CLI::App& app, SampleSource& source, CLI::Option* log
 /// The log's format with, for csv-map, the scenario's `log:` section.
 void use_log_mapping(SampleSource& source, const config::Scenario& scenario);
 
-/// --log, --log-format, --truth, --max-interval-ratio: a recorded run to read, and the scenario beside it.
+/// --gaps reject|bridge and --max-gap N (need `log`) into `reader` (CsvReaderOptions::gaps,
+/// max_gap). An unknown policy or a negative N is bad usage (exit 2).
+void add_gap_options(CLI::App& app, CsvReaderOptions& reader, CLI::Option* log);
+
+/// --log, --log-format, --truth, --max-interval-ratio, --gaps, --max-gap: a recorded run to read, and the scenario beside it.
 struct LogOptions {
   SampleSource source;         ///< log_path, truth_path and the reader options
   CLI::Option* log = nullptr;  ///< the --log option

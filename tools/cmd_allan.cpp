@@ -43,6 +43,8 @@ StaticRun read_static(const SampleSource& source) {
   check_memory(samples * 6.0 * sizeof(double), "allan, keeping " + fmt(samples, "%.0f") + " samples of 6 sensors,",
                "use a shorter log");
   Progress progress("allan");
+  refuse_bridge(source, "rins allan",
+                "the Allan deviation needs uniformly spaced measured samples, and bridged ones are estimates");
   SampleStream stream(source);
   const models::ImuSample first = stream.sample();  // t0: its increments are not used
   const Vector6d scale =
@@ -204,6 +206,7 @@ Command add_allan(CLI::App& app) {
       ->capture_default_str()
       ->check(bounded(0.0, 1e6))
       ->needs(log);
+  add_gap_options(*sub, opt->source.reader, log);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--taus", opt->taus, "averaging times log-spaced this many per decade (0: octaves, m = 1, 2, 4, ...)")
       ->capture_default_str()

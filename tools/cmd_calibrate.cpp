@@ -212,6 +212,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   os << "model: " << filter::to_string(m.fit) << " (ZUPT NIS mean " << fixed(m.nis_mean, 3) << ", band "
      << fixed(m.nis_low, 3) << ".." << fixed(m.nis_high, 3) << "; " << fixed(100.0 * m.rejected_fraction, 2)
      << " % rejected by the gate, 0.1 % expected)" << (*m.reason ? ": " : "") << m.reason << '\n';
+  if (const std::string g = gap_summary_line(s.gaps); !g.empty()) os << g << '\n';
   print_nav_line(os, "prior", s.nav_prior);
   print_nav_line(os, "final", s.nav_final);
   if (s.have_truth)
@@ -220,6 +221,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   os << "  states       " << s.states_path.string() << '\n'
      << "  calibration  " << s.calibration_path.string() << '\n'
      << "  scenario     " << s.resolved_path.string() << '\n';
+  if (!s.gaps_path.empty()) os << "  gaps         " << s.gaps_path.string() << '\n';
   if (s.smooth)
     os << "  smoothed     " << s.smoothed_path.string() << "  (" << s.smooth->result.iterations << " iterations, "
        << fixed(s.smooth->wall_s, 1) << " s)\n";

@@ -31,12 +31,14 @@ Command add_convert(CLI::App& app) {
                   "reject a time interval longer than this many times the first interval (0: no check)")
       ->capture_default_str()
       ->check(bounded(0.0, 1e6));
+  add_gap_options(*sub, opt->source.reader, log);
   sub->add_option("--out-format", opt->out_format, "format to write: rins-csv, rins-bin, kf-gins, psins")
       ->capture_default_str()
       ->check(CLI::IsMember({"rins-csv", "rins-bin", "kf-gins", "psins"}));
   sub->add_option("--out", opt->out, "file to write (replaced only when the conversion succeeded)")->required();
   return {sub, [opt] {
             SampleSource source = opt->source;
+            refuse_bridge(source, "rins convert", "it copies the rows of the log and invents none");
             if (source.log_format.format == LogFormat::CsvMap) {
               const auto dir = std::filesystem::path(source.log_path).parent_path();
               use_log_mapping(source, opt->scenario.load(dir.empty() ? "." : dir));

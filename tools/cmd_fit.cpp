@@ -131,9 +131,11 @@ void print(std::ostream& os, const FitRun& run, const filter::FitOptions& o) {
           "one)\n";
   if (!r.lever_valid)
     os << "lever arms: not determined (needs an X turn with rest before and after and fitted periods)\n";
+  if (const std::string g = gap_summary_line(run.gaps); !g.empty()) os << g << '\n';
   os << "  periods    " << run.periods_path.string() << '\n'
      << "  final      " << run.final_path.string() << '\n'
      << "  scenario   " << run.resolved_path.string() << '\n';
+  if (run.gaps.policy == GapPolicy::Bridge && run.gaps.log) os << "  gaps       " << (run.final_path.parent_path() / "gaps.csv").string() << '\n';
 }
 
 }  // namespace
@@ -175,6 +177,7 @@ Command add_fit(CLI::App& app) {
               run = fit_source(scenario, source, o, progress.callback());
             }
             write_outputs(run, scenario, out);
+            write_gaps_csv(run.gaps, out);
             std::ostringstream text;
             print(text, run, o);
             commit_and_print(out, text.str());

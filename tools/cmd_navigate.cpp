@@ -40,7 +40,9 @@ void print_summary(std::ostream& os, const NavigateSummary& s) {
        << f.position.lon_rad / units::kDegToRad << " deg, h " << std::setprecision(3) << f.position.height_m << " m\n"
        << "  drift from the start (E, N) " << drift.x() << ", " << drift.y() << " m\n";
   }
+  os << "  " << gap_summary_line(s.gaps) << '\n';
   os << "  solution   " << s.nav_path.string() << '\n' << "  scenario   " << s.resolved_path.string() << '\n';
+  if (!s.gaps_path.empty()) os << "  gaps       " << s.gaps_path.string() << '\n';
   os.flags(flags);
 }
 

@@ -99,6 +99,7 @@ void add_options(CLI::App& sub, Options& opt) {
       ->capture_default_str()
       ->check(bounded(0.0, 1e6))
       ->needs(log);
+  add_gap_options(sub, opt.source.reader, log);
   sub.add_option("--params", opt.params, "parameters to tune, comma-separated, of: arw, vrw, gyro_bias_rw, "
                                          "accel_bias_rw, zupt, dbeta_rw, lever_arm_rw")
       ->capture_default_str();
@@ -167,6 +168,7 @@ void read_run(Problem& pb) {
   std::vector<Eigen::Quaterniond> attitudes;
   {
     Progress progress("read");
+    refuse_bridge(pb.source, "rins tune", "its likelihood replays the samples through filters that do not bridge yet");
     SampleStream stream(pb.source);
     pb.run.first = stream.sample();
     pb.run.initial = initial_nav_state(pb.scenario, pb.run.first);

@@ -76,6 +76,8 @@ CsvReader::CsvReader(std::string path, const CsvLayout& layout, CsvReaderOptions
 void CsvReader::open() {
   if (!(options_.max_interval_ratio == 0.0 || options_.max_interval_ratio > 1.0))
     throw std::invalid_argument("CsvReaderOptions::max_interval_ratio must be 0 (off) or > 1");
+  if (options_.gaps == GapPolicy::Bridge && options_.max_interval_ratio == 0.0)
+    throw std::invalid_argument("--gaps bridge needs the interval check (--max-interval-ratio > 1, not 0): it finds the gaps");
   if (!(std::isfinite(options_.max_rate_deg_s) && options_.max_rate_deg_s >= 0.0))
     throw std::invalid_argument("--max-rate-deg-s must be a number >= 0 (0: no check)");
   if (!(std::isfinite(options_.max_specific_force_g) && options_.max_specific_force_g >= 0.0))
@@ -202,7 +204,7 @@ bool CsvReader::next(std::vector<double>& values) {
       parse_row(text, values);
   }
   const double t = values[time_column_] * time_scale_ + time_offset_;
-  time_.check(t, columns_[time_column_], options_.max_interval_ratio, [&](const std::string& why) { fail(why); });
+  time_.check(t, columns_[time_column_], options_, [&](const std::string& why) { fail(why); });
   return true;
 }
 
@@ -289,14 +291,34 @@ double CsvReader::parse_field(std::string_view field, std::size_t i) const {
   return v;
 }
 
-std::string TimeCheck::problem(double t, const std::string& name, double max_interval_ratio) const {
+const char* gap_policy_name(GapPolicy p) { return p == GapPolicy::Bridge ? "bridge" : "reject"; }
+
+GapPolicy parse_gap_policy(std::string_view name) {
+  if (name == "reject") return GapPolicy::Reject;
+  if (name == "bridge") return GapPolicy::Bridge;
+  throw InputError("unknown gap policy '" + std::string(name) + "' (one of: reject, bridge)");
+}
+
+std::string TimeCheck::problem(double t, const std::string& name, const CsvReaderOptions& o) const {
   const double dt = t - t_prev_;
   if (dt < 0.0)
     return "time goes backwards: " + name + " = " + format_double(t) + " s after " + format_double(t_prev_) + " s";
   if (dt == 0.0) return "time repeated: " + name + " = " + format_double(t) + " s as on the previous row";
-  return "time jump: interval " + format_double(dt) + " s after " + name + " = " + format_double(t_prev_) + " s is " +
-         format_double(dt / nominal_dt_) + " times the nominal interval " + format_double(nominal_dt_) +
-         " s (limit " + format_double(max_interval_ratio) + ")";
+  const double n = dt / nominal_dt_;
+  const double whole = std::round(n);
+  const bool regular = std::abs(n - whole) <= kGapStepTolerance;
+  const std::string head = "time jump: interval " + format_double(dt) + " s after " + name + " = " +
+                           format_double(t_prev_) + " s is " + format_double(n) + " times the nominal interval " +
+                           format_double(nominal_dt_) + " s (limit " + format_double(o.max_interval_ratio) + ")";
+  const std::string missing = format_double(whole - 1.0) + " missing sample" + (whole == 2.0 ? "" : "s");
+  if (o.gaps == GapPolicy::Reject)
+    return head + (regular ? ": a gap of " + missing + "; --gaps reject refuses gaps (--gaps bridge continues across "
+                                                        "a gap of up to --max-gap missing samples)"
+                           : "");
+  if (!regular)
+    return head + ": not a whole number of intervals (within " + format_double(kGapStepTolerance) +
+           "), an irregular step --gaps bridge cannot bridge";
+  return head + ": a gap of " + missing + " is longer than --max-gap " + std::to_string(o.max_gap);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 // with `<file>:<line>: <reason>`; it never skips a row. The writer buffers and prints shortest round-trip decimals, so a value
 // read back is bit-identical to the value written.
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -47,10 +48,31 @@ class NumericalError : public std::runtime_error {
 /// file, a log of another program) is never read into memory whole.
 inline constexpr std::size_t kMaxCsvLineBytes = 64 * 1024;
 
+/// What a reader does with a gap (rows lost from a log: an interval longer than
+/// CsvReaderOptions::max_interval_ratio times the nominal one): `--gaps reject|bridge`.
+enum class GapPolicy : std::uint8_t {
+  Reject,  ///< refuse the log at the row after the first gap (LogError `<file>:<line>`)
+  Bridge,  ///< accept a gap of a whole number of missing intervals, up to max_gap of them
+};
+/// "reject", "bridge".
+const char* gap_policy_name(GapPolicy p);
+/// Throws InputError naming the allowed names.
+GapPolicy parse_gap_policy(std::string_view name);
+/// Bridge: an interval is a whole number n of nominal intervals when |dt / nominal − n| is at
+/// most this (timestamp jitter); otherwise the step is irregular and refused.
+inline constexpr double kGapStepTolerance = 0.05;
+
 struct CsvReaderOptions {
   /// A time interval longer than this many times the nominal interval (the first interval of
-  /// the file) is a time jump (lost samples) and rejected. 0 switches the check off.
+  /// the file) is a time jump (lost samples): rejected, or bridged (see `gaps`). 0 switches the
+  /// check off (and with it the gap detection: GapPolicy::Bridge needs it on).
   double max_interval_ratio = 1.5;
+  /// Reject: a time jump is refused. Bridge: an interval of n nominal intervals (within
+  /// kGapStepTolerance) is a gap of n − 1 missing samples, accepted when n − 1 <= max_gap and
+  /// reported by the reader's gap(); a longer gap or a step that is not a whole number of
+  /// intervals is refused with `<file>:<line>`.
+  GapPolicy gaps = GapPolicy::Reject;
+  std::uint32_t max_gap = 10;  ///< missing samples a bridged gap may have at most
   /// IMU logs: a sample whose mean angular rate (|dtheta|/dt of a gyro, or an encoder's step/dt)
   /// exceeds this is physically implausible and rejected, deg/s. 0 switches the check off.
   double max_rate_deg_s = 1000.0;
@@ -59,30 +81,43 @@ struct CsvReaderOptions {
   double max_specific_force_g = 50.0;
 };
 
-/// The strictly increasing time of a log, checked row by row (CsvReaderOptions::max_interval_ratio):
-/// backwards, repeated and jumping times are refused through `fail` with the messages of
-/// CsvReader. `name` names the time column; times are in s.
+/// The strictly increasing time of a log, checked row by row (CsvReaderOptions::max_interval_ratio,
+/// gaps, max_gap): backwards, repeated and jumping times are refused through `fail` with the
+/// messages of CsvReader; under GapPolicy::Bridge a jump of n whole nominal intervals (n − 1 <=
+/// max_gap) is accepted as a gap of n − 1 missing samples (gap()). `name` names the time column;
+/// times are in s. The nominal interval is the file's first one.
 class TimeCheck {
  public:
   template <class Fail>
-  void check(double t, const std::string& name, double max_interval_ratio, Fail&& fail) {
+  void check(double t, const std::string& name, const CsvReaderOptions& o, Fail&& fail) {
+    gap_ = 0;
     if (rows_ > 0) {
       const double dt = t - t_prev_;
-      if (dt <= 0.0 || (rows_ > 1 && max_interval_ratio > 0.0 && dt > max_interval_ratio * nominal_dt_))
-        fail(problem(t, name, max_interval_ratio));
+      if (dt <= 0.0) fail(problem(t, name, o));
+      if (rows_ > 1 && o.max_interval_ratio > 0.0 && dt > o.max_interval_ratio * nominal_dt_) {
+        if (o.gaps == GapPolicy::Reject) fail(problem(t, name, o));
+        const double n = dt / nominal_dt_;
+        const double whole = std::round(n);
+        if (!(std::abs(n - whole) <= kGapStepTolerance) || !(whole - 1.0 <= static_cast<double>(o.max_gap)))
+          fail(problem(t, name, o));
+        gap_ = static_cast<std::uint32_t>(whole) - 1;
+      }
       if (rows_ == 1) nominal_dt_ = dt;
     }
     t_prev_ = t;
     ++rows_;
   }
   /// The message for a time `t` that failed the check.
-  std::string problem(double t, const std::string& name, double max_interval_ratio) const;
+  std::string problem(double t, const std::string& name, const CsvReaderOptions& o) const;
   double nominal_dt() const { return nominal_dt_; }
+  /// Missing samples before the row last checked (0: none; only under GapPolicy::Bridge).
+  std::uint32_t gap() const { return gap_; }
 
  private:
   std::size_t rows_ = 0;
   double t_prev_ = 0.0;
   double nominal_dt_ = 0.0;
+  std::uint32_t gap_ = 0;
 };
 
 /// How a text log lays out its fields, beyond the default (a header line, comma-separated fields,
@@ -130,6 +165,9 @@ class CsvReader {
   /// Line number (1-based) of the row last returned by next() (1 = header).
   std::size_t line() const { return line_; }
   const CsvReaderOptions& options() const { return options_; }
+  /// Missing samples between the row last returned and the one before it (GapPolicy::Bridge).
+  std::uint32_t gap() const { return time_.gap(); }
+  double nominal_dt() const { return time_.nominal_dt(); }
   /// Bytes consumed so far and the size of the file, for progress reports.
   std::uint64_t bytes_read() const { return bytes_read_; }
   std::uint64_t file_size() const { return file_size_; }

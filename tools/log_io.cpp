@@ -243,6 +243,7 @@ void ImuLogReader::fail(const std::string& reason) const {
 std::uint64_t ImuLogReader::bytes_read() const { return csv_ ? csv_->bytes_read() : bin_->bytes_read(); }
 std::uint64_t ImuLogReader::file_size() const { return csv_ ? csv_->file_size() : bin_->file_size(); }
 const CsvReaderOptions& ImuLogReader::options() const { return csv_ ? csv_->options() : bin_->options(); }
+std::uint32_t ImuLogReader::gap() const { return csv_ ? csv_->gap() : bin_->gap(); }
 
 bool ImuLogReader::next(models::ImuSample& s) {
   const double* r = nullptr;
@@ -254,7 +255,8 @@ bool ImuLogReader::next(models::ImuSample& s) {
     r = row_.data();
   }
   s.t = r[time_index_] * time_scale_ + time_offset_;
-  const double dt = rows_ > 0 ? s.t - t_prev_ : 0.0;
+  // the row's own interval: after a bridged gap of g missing samples, 1 / (g + 1) of the span
+  const double dt = rows_ > 0 ? (s.t - t_prev_) / (1.0 + gap()) : 0.0;
   const double gyro = rates_ ? gyro_scale_ * dt : gyro_scale_;
   const double accel = rates_ ? accel_scale_ * dt : accel_scale_;
   for (int i = 0; i < 3; ++i) {
@@ -272,7 +274,8 @@ bool ImuLogReader::next(models::ImuSample& s) {
 }
 
 void ImuLogReader::check_plausible(const models::ImuSample& s) const {
-  const double dt = s.t - t_prev_;  // > 0: the reader checked that time increases
+  const double span = s.t - t_prev_;  // > 0: the reader checked that time increases
+  const double dt = span / (1.0 + gap());  // the increments' own interval (a bridged gap: less than the span)
   const auto fail = [&](std::size_t column, const char* what, double value, const char* unit, double limit,
                         const char* option) {
     this->fail("column '" + names_[column] + "': " + what + " " + format_double(value) + " " + unit +
@@ -287,8 +290,8 @@ void ImuLogReader::check_plausible(const models::ImuSample& s) const {
              options.max_rate_deg_s, "--max-rate-deg-s");
     const double steps[2] = {rotation::wrap_pi(s.enc_x - enc_x_prev_), rotation::wrap_pi(s.enc_z - enc_z_prev_)};
     for (int i = 0; i < 2; ++i)
-      if (std::abs(steps[i]) > max_rate * dt)
-        fail(7 + i, "encoder rate", std::abs(steps[i]) / dt * units::kRadToDeg, "deg/s", options.max_rate_deg_s,
+      if (std::abs(steps[i]) > max_rate * span)
+        fail(7 + i, "encoder rate", std::abs(steps[i]) / span * units::kRadToDeg, "deg/s", options.max_rate_deg_s,
              "--max-rate-deg-s");
   }
   const double max_force = options.max_specific_force_g * units::kStandardGravity;

@@ -73,7 +73,11 @@ class ImuLogReader {
   /// also for a physically implausible sample (CsvReaderOptions::max_rate_deg_s,
   /// max_specific_force_g), naming the file, the line (or byte offset), the column and the value.
   /// Rates (csv-map `kind: rates`) become increments over (t_prev, t]; the first row's are 0.
+  /// After a bridged gap (gap() > 0) the row's increments are those of its own interval
+  /// ((t_prev − t) / (gap() + 1) long: rates are scaled by it), not of the whole gap.
   bool next(models::ImuSample& sample);
+  /// Missing samples between the row last read and the one before it (GapPolicy::Bridge; 0: none).
+  std::uint32_t gap() const;
 
   /// Names of the extra columns (rins-csv, rins-bin: those after the nine; csv-map: those the
   /// mapping does not use) and their values in the row last read.

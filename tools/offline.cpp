@@ -79,12 +79,16 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
         check_axes();
       }
     }
-    stream.guard([&] { navigator.push(stream.sample()); });
+    stream.guard([&] {
+      for (const models::ImuSample& s : stream.bridge()) navigator.push(s);  // the fit sees the log's rows only
+      navigator.push(stream.sample());
+    });
     check_navigation(navigator.state(), stream, "paper fit: navigation with the prior");
     fit.push(feed.next(navigator, v_true()));
     if (++out.samples % kProgressEvery == 0 && progress) progress(stream.fraction());
   }
   check_axes();
+  out.gaps = stream.gap_report();
   out.t1 = stream.sample().t;
   out.result = fit.solve();
   out.wall_s = clock.seconds();
@@ -125,6 +129,7 @@ void check_smoother_memory(const config::Scenario& scenario, const SampleSource&
 SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
                         const ProgressFn& progress) {
   require_paper_layout(scenario, "the smoother");
+  refuse_bridge(source, "the smoother", "it replays the samples through its own filter, which does not bridge yet");
   check_smoother_memory(scenario, source, options);
   const WallClock clock;
   SmoothRun out;

@@ -22,6 +22,7 @@ struct OfflineRun {
   bool have_truth = false;
   std::size_t samples = 0;                    ///< after the initial epoch
   double t0 = 0.0, t1 = 0.0, wall_s = 0.0;
+  GapReport gaps;                             ///< the gap policy and the gaps bridged (fit)
 };
 
 /// The paper's fit over a source (free-inertial navigation with the prior).

@@ -10,7 +10,9 @@
 #include <optional>
 #include <system_error>
 
+#include "models/units.hpp"
 #include "nav/alignment.hpp"
+#include "nav/gap_bridge.hpp"
 #include "nav/initial_state.hpp"
 #include "nav/navigator.hpp"
 #include "rotation/kinematics.hpp"
@@ -93,6 +95,9 @@ SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_t
     count_ = 1;
     return;
   }
+  gaps_.policy = source.reader.gaps;
+  gaps_.max_gap = source.reader.max_gap;
+  gaps_.log = true;
   files_ = std::make_unique<Files>(Files{ImuLogReader(source.log_path, source.log_format, source.reader), std::nullopt});
   if (has_truth_) files_->truth.emplace(source.truth_path, source.reader);
   if (!next()) files_->log.fail("no data rows (the first row is the initial epoch t0)");
@@ -112,11 +117,19 @@ bool SampleStream::next() {
     return true;
   }
   Files& f = *files_;
+  const models::ImuSample before = sample_;
   if (!f.log.next(sample_)) {
+    sample_ = before;
     if (f.truth && f.truth->next(truth_))
       f.truth->csv().fail("the truth has more rows than the log (which ends at " + f.location() + ")");
     return false;
   }
+  bridge_.clear();
+  if (const std::uint32_t k = f.log.gap(); k > 0) {  // only under GapPolicy::Bridge
+    bridge_ = nav::bridge_gap(count_ >= 2 ? &prev_ : nullptr, before, sample_, k);
+    gaps_.gaps.push_back(GapRecord{before.t, sample_.t, k, f.location()});
+  }
+  prev_ = bridge_.empty() ? before : bridge_.back();
   ++count_;
   if (f.truth) {  // the truth row for the log row just read; the times must agree exactly
     const CsvReader& csv = f.truth->csv();
@@ -179,7 +192,11 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
   out.t0 = stream.sample().t;
   nav::Navigator navigator(out.initial_state, stream.sample(), calibration, scenario.nav.vertical);
   for (bool first = true; first || stream.next(); first = false) {
-    if (!first) stream.guard([&] { navigator.push(stream.sample()); });
+    if (!first)
+      stream.guard([&] {
+        for (const models::ImuSample& s : stream.bridge()) navigator.push(s);  // nav.csv: the log's rows only
+        navigator.push(stream.sample());
+      });
     const nav::NavState& x = navigator.state();
     check_navigation(x, stream, who);
     writer.write(x, stream.truth());
@@ -197,6 +214,8 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
     if (progress && out.rows % kProgressEvery == 0) progress(stream.fraction());
   }
   writer.close();
+  out.gaps = stream.gap_report();
+  out.gaps_path = write_gaps_csv(out.gaps, folder);
   out.final_state = navigator.state();
   out.t1 = out.final_state.t;
   out.wall_s = clock.seconds();
@@ -260,6 +279,52 @@ void check_memory(double need_bytes, const std::string& what, const std::string&
   char msg[128];
   std::snprintf(msg, sizeof msg, " would need about %.1f GB; %.1f GB are available: ", need_bytes / 1e9, have / 1e9);
   throw InputError(what + msg + advice);
+}
+
+std::uint64_t GapReport::missing() const {
+  std::uint64_t n = 0;
+  for (const GapRecord& g : gaps) n += g.missing;
+  return n;
+}
+
+std::uint32_t GapReport::longest() const {
+  std::uint32_t n = 0;
+  for (const GapRecord& g : gaps) n = std::max(n, g.missing);
+  return n;
+}
+
+std::string gap_summary_line(const GapReport& r) {
+  if (!r.log) return "";
+  if (r.policy == GapPolicy::Reject) return "gaps: reject (a gap in the log refuses it; none found)";
+  return "gaps: bridge (--max-gap " + std::to_string(r.max_gap) + "): " + std::to_string(r.gaps.size()) +
+         " gap" + (r.gaps.size() == 1 ? "" : "s") + " bridged, " + std::to_string(r.missing()) + " sample" +
+         (r.missing() == 1 ? "" : "s") + " missing, longest " + std::to_string(r.longest()) + " (gaps.csv)";
+}
+
+std::filesystem::path write_gaps_csv(const GapReport& r, OutputFolder& out) {
+  if (!r.log || r.policy != GapPolicy::Bridge) return {};
+  CsvWriter csv(out.temp("gaps.csv").string(), {"t_before_s", "t_after_s", "missing", "where"});
+  for (const GapRecord& g : r.gaps)
+    csv.write_cells({g.t_before, g.t_after, static_cast<double>(g.missing), CsvCell(g.where)});
+  csv.close();
+  return out.final_path("gaps.csv");
+}
+
+void refuse_bridge(const SampleSource& source, const std::string& command, const std::string& why) {
+  if (!source.simulated() && source.reader.gaps == GapPolicy::Bridge)
+    throw InputError(command + " cannot bridge gaps (--gaps bridge): " + why +
+                     "; use --gaps reject (the default), which refuses a log with a gap at its first one");
+}
+
+filter::GapBounds gap_bounds(const config::Scenario& s) {
+  filter::GapBounds b;
+  for (const auto& seg : s.sim.scheme.segments)
+    b.max_gimbal_accel_rad_s2 = std::max(b.max_gimbal_accel_rad_s2, std::abs(seg.accel_rad_s2));
+  const double r0 = s.filter.initial.lever_arm;  // every component's initial sigma
+  for (const Eigen::Vector3d& r : s.prior.lever_arm)
+    b.max_lever_arm_m = std::max(b.max_lever_arm_m, r.norm() + 3.0 * std::sqrt(3.0) * r0);
+  b.encoder_resolution_rad = s.sim.noise.encoder_resolution_rad;
+  return b;
 }
 
 void require_paper_layout(const config::Scenario& scenario, const std::string& what) {

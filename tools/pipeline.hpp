@@ -12,6 +12,7 @@
 #include <string>
 
 #include "config/scenario.hpp"
+#include "filter/gap_noise.hpp"
 #include "models/simulator.hpp"
 #include "nav/strapdown.hpp"
 #include "tools/csv.hpp"
@@ -68,6 +69,36 @@ double available_memory_bytes();
 /// X GB; Y GB are available: <advice>" when `need_bytes` exceeds 80 % of the available memory.
 void check_memory(double need_bytes, const std::string& what, const std::string& advice);
 
+/// A gap of a log bridged under GapPolicy::Bridge (tools/csv.hpp).
+struct GapRecord {
+  double t_before = 0.0, t_after = 0.0;  ///< times of the rows around the gap, s
+  std::uint32_t missing = 0;             ///< samples lost
+  std::string where;                     ///< "<log>:<line>" (rins-bin: offset) of the row after the gap
+};
+
+/// The gap policy of a run and the gaps it bridged.
+struct GapReport {
+  GapPolicy policy = GapPolicy::Reject;
+  std::uint32_t max_gap = 0;
+  bool log = false;  ///< a log was read (a simulation has no gaps)
+  std::vector<GapRecord> gaps;
+  std::uint64_t missing() const;   ///< samples lost in all
+  std::uint32_t longest() const;   ///< the most samples lost in one gap
+};
+/// One line naming the policy and, bridging, the count, the samples lost and the longest gap:
+/// "gaps: reject (a gap refuses the log)", "gaps: bridge (--max-gap 10): 3 gaps bridged, 4
+/// samples missing, longest 2 (gaps.csv)". Empty for a simulation.
+std::string gap_summary_line(const GapReport& report);
+/// Bridging: writes gaps.csv (t_before_s, t_after_s, missing, where; one row a gap) into `out`.
+/// Returns its final path (empty when not bridging).
+std::filesystem::path write_gaps_csv(const GapReport& report, OutputFolder& out);
+/// Throws InputError "<command> cannot bridge gaps: <why>; ..." when `source` asks for
+/// --gaps bridge: for the commands that need every sample (or copy rows).
+void refuse_bridge(const SampleSource& source, const std::string& command, const std::string& why);
+/// The bounds of the motion a gap may hide, from the scenario: the rotation scheme's largest
+/// angular acceleration, the prior lever arms plus 3 initial σ, the encoder resolution.
+filter::GapBounds gap_bounds(const config::Scenario& scenario);
+
 /// One pass over a SampleSource with one sample in memory. Construction reads the initial epoch
 /// t0 (the first row); next() moves to the following sample. The truth rows must have the log's
 /// times exactly. Throws LogError `<file>:<line>: <reason>` on bad input.
@@ -84,8 +115,13 @@ class SampleStream {
   const models::ImuSample& sample() const { return sample_; }
   /// The truth at sample().t; nullptr without a truth.
   const models::TruthState* truth() const { return has_truth_ ? &truth_ : nullptr; }
-  /// Samples read, t0 included.
+  /// Samples read, t0 included (bridged ones not counted).
   std::size_t count() const { return count_; }
+  /// The estimates of the samples lost just before sample() (GapPolicy::Bridge, nav::bridge_gap),
+  /// to be pushed before it; empty when no gap preceded it. Valid until the next next().
+  std::span<const models::ImuSample> bridge() const { return bridge_; }
+  /// The policy and the gaps bridged so far.
+  const GapReport& gap_report() const { return gaps_; }
   /// The log's extra columns (temp_c, ...) and their values at sample(); none when simulated.
   std::span<const std::string> extra_columns() const;
   std::span<const double> extra_values() const;
@@ -116,6 +152,9 @@ class SampleStream {
   models::TruthState truth_;
   bool has_truth_ = false;
   std::size_t count_ = 0;
+  models::ImuSample prev_;  // the sample (read or bridged) before sample_
+  std::vector<models::ImuSample> bridge_;
+  GapReport gaps_;
 };
 
 struct NavigateInputs {
@@ -139,7 +178,8 @@ struct NavigateSummary {
   Eigen::Vector3d final_attitude_error_rad = Eigen::Vector3d::Zero();
   double final_horizontal_position_error_m = 0.0;
   double wall_s = 0.0;
-  std::filesystem::path nav_path, resolved_path;
+  GapReport gaps;
+  std::filesystem::path nav_path, resolved_path, gaps_path;
 };
 
 /// Throws NumericalError (SampleStream::fail_numerical) if the navigation state `x` after the
