@@ -245,4 +245,12 @@ rins_cli_test(cli_scenario_rate_bound 2 "rins: error: .*huge_rate\\.yaml:12: run
 rins_cli_test(cli_profile_turn_estimate 2 "rins: error: .*rotation scheme 'tiny_turns': [0-9]+ turns over the run of 2678400 s"
   simulate --config ${RINS_CLI_DATA}/tiny_turns.yaml --out ${RINS_CLI_OUT}/sim_tiny_turns)
 
+# --gaps reject|bridge: the readers' gap detection in every format, the bridge, the inflation, a 1 h log with 1 % of its rows deleted
+rins_add_test(test_gaps test_gaps.cpp LONG "GapLongRun.*")
+rins_cli_test(cli_gaps_unknown_policy 2 "--gaps.*(reject|bridge)" calibrate --log no.csv --gaps skip)
+rins_cli_test(cli_gaps_negative_max_gap 2 "--max-gap.*whole number of missing samples >= 0" calibrate --log no.csv --gaps bridge --max-gap -1)
+rins_cli_test(cli_gaps_fractional_max_gap 2 "--max-gap.*whole number" navigate --log no.csv --max-gap 2.5)
+rins_cli_test(cli_gaps_allan_refuses_bridge 2 "cannot bridge gaps" allan --log no.csv --gaps bridge)
+
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
+
