@@ -236,6 +236,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   os << "model: " << filter::to_string(m.fit) << " (ZUPT NIS mean " << fixed(m.nis_mean, 3) << ", band "
      << fixed(m.nis_low, 3) << ".." << fixed(m.nis_high, 3) << "; " << fixed(100.0 * m.rejected_fraction, 2)
      << " % rejected by the gate, 0.1 % expected)" << (*m.reason ? ": " : "") << m.reason << '\n';
+  if (const std::string g = gap_summary_line(s.gaps); !g.empty()) os << g << '\n';
   print_nav_line(os, "prior", s.nav_prior);
   print_nav_line(os, "final", s.nav_final);
   if (s.have_truth)
@@ -244,6 +245,7 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   os << "  states       " << s.states_path.string() << '\n'
      << "  calibration  " << s.calibration_path.string() << '\n'
      << "  scenario     " << s.resolved_path.string() << '\n';
+  if (!s.gaps_path.empty()) os << "  gaps         " << s.gaps_path.string() << '\n';
   if (s.smooth)
     os << "  smoothed     " << s.smoothed_path.string() << "  (" << s.smooth->result.iterations << " iterations, "
        << fixed(s.smooth->wall_s, 1) << " s)\n";
@@ -306,6 +308,7 @@ Command add_calibrate(CLI::App& app) {
             write_moves_csv(out.temp("moves.csv"), scenario, s.t0, s.t1);
             write_text_file(out.temp("summary.txt"), text.str());
             commit_and_print(out, text.str());  // the online files, also when an offline stage failed
+            if (!s.smoother_skipped.empty()) note(s.smoother_skipped);
             for (const StageFailure& f : s.failures) {
               note(f.stage + " failed: " + f.message + "; the online result above stands");
               if (*status == kOk) *status = exit_code_of(f.error);

@@ -79,7 +79,10 @@ void FitPass::push(const SampleStream& stream) {
       check_axes();
     }
   }
-  stream.guard([&] { navigator_.push(stream.sample()); });
+  stream.guard([&] {
+    for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
+    navigator_.push(stream.sample());
+  });
   check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
   fit_.push(feed_.next(navigator_, v_true(stream)));
   ++out_.samples;
@@ -87,6 +90,7 @@ void FitPass::push(const SampleStream& stream) {
 
 FitRun FitPass::finish(const SampleStream& stream) {
   check_axes();
+  out_.gaps = stream.gap_report();
   out_.t1 = stream.sample().t;
   out_.result = fit_.solve();
   out_.wall_s = clock_.seconds();
@@ -140,6 +144,7 @@ void check_smoother_memory(const config::Scenario& scenario, const SampleSource&
 
 SmoothRun smooth_source(const config::Scenario& scenario, const SampleSource& source, const SmoothOptions& options,
                         const ProgressFn& progress) {
+  refuse_bridge(source, "the smoother", "it replays the samples through its own filter, which does not bridge yet");
   check_smoother_memory(scenario, source, options);
   const WallClock clock;
   SmoothRun out;
