@@ -184,6 +184,13 @@ CalibrationFilterT<L>::CalibrationFilterT(const FilterConfig& cfg, const nav::Na
 }
 
 template <class L>
+void CalibrationFilterT<L>::set_initial_attitude_covariance(const Eigen::Matrix3d& P_phi) {
+  P_.template middleRows<3>(L::att.idx).setZero();
+  P_.template middleCols<3>(L::att.idx).setZero();
+  P_.template block<3, 3>(L::att.idx, L::att.idx) = 0.5 * (P_phi + P_phi.transpose());
+}
+
+template <class L>
 PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
   const bool finite = std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() &&
                       std::isfinite(s.enc_x) && std::isfinite(s.enc_z);

@@ -266,6 +266,11 @@ class CalibrationFilterT {
   /// trailing bytes, or was saved with a different configuration.
   static CalibrationFilterT restore(const FilterConfig& cfg, std::span<const std::uint8_t> snapshot);
 
+  /// Replace the attitude block of P (φ, ENU, rad²) and its cross-covariances (set to zero) at the
+  /// start, before the first push(): a covariance from an alignment (filter/alignment.hpp). `P_phi`
+  /// must be symmetric positive definite (the caller checks).
+  void set_initial_attitude_covariance(const Eigen::Matrix3d& P_phi);
+
   Estimate estimate() const;
   const FilterStats& stats() const { return stats_; }
   const Matrix& covariance() const { return P_; }
