@@ -123,7 +123,7 @@ void AlignerT<L>::finish() noexcept {
   const double made = static_cast<double>(result_.zupts_accepted + result_.zupts_rejected);
   // C_b^n = C_s^n C_b^s: φ of C_s^n is φ of C_b^n (the error multiplies from the left)
   result_.C_b_n = result_.state.q_s_n.toRotationMatrix() * rotation::C_s_to_b(last_enc_x_, last_enc_z_).transpose();
-  result_.P_phi = f.covariance().template block<3, 3>(L::att.idx, L::att.idx);
+  result_.P_phi = blk<L::att, L::att>(f.covariance());
   result_.angles = nav::base_angles(result_.C_b_n);
   const Eigen::Matrix3d J = nav::base_angles_jacobian(result_.C_b_n);
   result_.angles_sigma = (J * result_.P_phi * J.transpose()).diagonal().cwiseMax(0.0).cwiseSqrt();

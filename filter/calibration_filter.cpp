@@ -185,9 +185,9 @@ CalibrationFilterT<L>::CalibrationFilterT(const FilterConfig& cfg, const nav::Na
 
 template <class L>
 void CalibrationFilterT<L>::set_initial_attitude_covariance(const Eigen::Matrix3d& P_phi) {
-  P_.template middleRows<3>(L::att.idx).setZero();
-  P_.template middleCols<3>(L::att.idx).setZero();
-  P_.template block<3, 3>(L::att.idx, L::att.idx) = 0.5 * (P_phi + P_phi.transpose());
+  P_.template middleRows<L::att.dof>(L::att.idx).setZero();
+  P_.template middleCols<L::att.dof>(L::att.idx).setZero();
+  blk<L::att, L::att>(P_) = 0.5 * (P_phi + P_phi.transpose());
 }
 
 template <class L>

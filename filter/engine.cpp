@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace rins::filter {
 
@@ -65,6 +67,22 @@ ModelVerdict model_verdict(const FilterStats& s, double gate_chi2) noexcept {
 Engine::Engine(const EngineConfig& c, const models::ImuSample& first)
     : config_(c),
       filter_(c.filter, nav::initial_nav_state(c.site, first, c.initial_errors), first, c.prior, c.site.position) {}
+
+namespace {
+CalibrationFilter released(const EngineConfig& c, Aligner&& a) {
+  if (!a.done())
+    throw std::invalid_argument(std::string("engine: the alignment is not done (") +
+                                (a.phase() == AlignPhase::Failed ? to_string(a.failure()) : "still aligning") + ")");
+  try {  // the snapshot carries the configuration and refuses another one
+    (void)CalibrationFilter::restore(c.filter, a.filter()->save());
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("engine: the aligner ran with another filter configuration than config.filter");
+  }
+  return std::move(a).release();
+}
+}  // namespace
+
+Engine::Engine(const EngineConfig& c, Aligner&& a) : config_(c), filter_(released(c, std::move(a))) {}
 
 Engine::Engine(const EngineConfig& c, CalibrationFilter&& f) : config_(c), filter_(std::move(f)) {}
 

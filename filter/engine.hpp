@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "filter/alignment.hpp"
 #include "filter/calibration_filter.hpp"
 #include "filter/state_layout.hpp"
 #include "models/geodesy.hpp"
@@ -82,6 +83,17 @@ class Engine {
   /// the site's C_b^n; its increments are not used). Throws std::invalid_argument naming the
   /// field when the configuration is impossible.
   Engine(const EngineConfig& config, const models::ImuSample& first);
+  /// Starts where an alignment ended (filter/alignment.hpp), for a host that does not know the
+  /// base attitude: the aligner's filter continues, with the attitude and covariance of the
+  /// alignment, from the last sample of its window (config.site's attitude and
+  /// config.initial_errors are not used). `config.filter` must be the configuration the aligner
+  /// ran with. Throws std::invalid_argument when the aligner is not done (its phase and failure
+  /// in the message) or its configuration differs.
+  ///
+  ///   rins::filter::Aligner aligner(config.filter, config.prior, config.site.position, {.window_s = 120}, first);
+  ///   while (!aligner.done()) { if (aligner.phase() == AlignPhase::Failed) ...; (void)aligner.push(next_sample); }
+  ///   rins::filter::Engine engine(config, std::move(aligner));
+  Engine(const EngineConfig& config, Aligner&& aligner);
 
   /// One raw sample: increments over (t_prev, t] in s, encoder angles at t. A refused sample
   /// (PushStatus::NonFiniteSample, TimeNotIncreasing) leaves the engine as it was.

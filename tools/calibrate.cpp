@@ -133,15 +133,29 @@ ProgressFn stage(const ProgressFn& progress, double begin, double end) {
 template <class L, class TruthNow, class Save>
 void online_pass(const config::Scenario& scenario, const CalibrateInputs& in, SampleStream& stream, OutputFolder& folder,
                  const TruthNow& truth_now, const Save& save, const ProgressFn& filter_progress, CalibrateSummary& out) {
-  const nav::NavState initial = initial_nav_state(scenario, stream.sample());
-  check_navigation(initial, stream, "calibration filter: the initial navigation state (nav.initial)");
-  filter::CalibrationFilterT<L> f(scenario.filter, initial, stream.sample(), scenario.prior,
-                              scenario.sim.site.position);
+  const auto make_filter = [&] {
+    if (in.align_s > 0.0) {  // the fine alignment's filter, continued from the end of the window
+      std::optional<filter::AlignerT<L>> aligner;
+      try {
+        aligner.emplace(scenario.filter, scenario.prior, scenario.sim.site.position, alignment_config(in.align_s),
+                        stream.sample());
+      } catch (const std::invalid_argument& e) {
+        throw InputError("--align " + format_double(in.align_s) + ": " + e.what());
+      }
+      out.alignment = run_alignment(*aligner, stream, save);
+      return std::move(*aligner).release();
+    }
+    const nav::NavState initial = initial_nav_state(scenario, stream.sample());
+    check_navigation(initial, stream, "calibration filter: the initial navigation state (nav.initial)");
+    return filter::CalibrationFilterT<L>(scenario.filter, initial, stream.sample(), scenario.prior,
+                                         scenario.sim.site.position);
+  };
+  filter::CalibrationFilterT<L> f = make_filter();
   // (a variance that underflows to 0 is a state known exactly: the first propagation adds noise)
   if (!filter::check_health<L::kSize>(f.covariance()).finite)
     stream.fail_numerical("calibration filter: the initial covariance (filter.initial_sigma)",
                           "an entry is not finite (a sigma whose square overflows)");
-  out.t0 = stream.sample().t;
+  out.t0 = out.alignment ? out.alignment->result.t_coarse : stream.sample().t;  // where the filter started
   out.states_path = folder.final_path("states.csv");
   StatesWriter<L> states(folder.temp("states.csv").string(), out.have_truth, in.states_rate_hz, scenario.prior, stream);
   states.offer(f, truth_now(), stream.truth());
@@ -262,9 +276,16 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   out.resolved_path = write_resolved_beside(scenario, folder);
 
   const double n_mid = 0.5 * (f_end + n_end);
-  out.nav_prior = navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv", stage(progress, f_end, n_mid));
+  std::optional<NavStart> start;
+  if (out.alignment) start = navigation_start(*out.alignment);
+  const NavStart* from = start ? &*start : nullptr;
+  out.nav_prior =
+      navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv", stage(progress, f_end, n_mid), from);
   out.nav_final = navigate_source(scenario, src, out.estimate.calibration, folder, "nav_final.csv",
-                                  stage(progress, n_mid, n_end));
+                                  stage(progress, n_mid, n_end), from);
+  // the offline stages start from the site attitude: the aligned one when the site's is not known
+  const config::Scenario aligned = out.alignment ? with_aligned_site(scenario, *out.alignment) : config::Scenario{};
+  const config::Scenario& offline_scenario = out.alignment ? aligned : scenario;
   // the offline stages: a failure leaves its column empty, the online result stands
   const auto offline = [&](const char* name, const auto& work) {
     try {
@@ -278,7 +299,7 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     out.smoother_skipped = "smoother skipped: it runs the paper layout only (filter.layout: " + std::string(filter::layout_name(scenario.filter.layout)) + ")";
   else if (in.smooth)
     offline("smoother", [&] {
-      SmoothRun run = smooth_source(scenario, src, in.smoother, stage(progress, n_end, s_end));
+      SmoothRun run = smooth_source(offline_scenario, src, in.smoother, stage(progress, n_end, s_end));
       write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,
                              "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
                                  " s), as the prior: section of a scenario");
@@ -288,7 +309,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   if (in.smooth && !out.smooth) folder.drop("smoothed_calibration.yaml");  // none, nor an earlier one
   if (in.fit)
     offline("paper fit", [&] {
-      out.fit = fit_source(scenario, src, filter::fit_options_for(scenario.sim.site), stage(progress, s_end, 1.0));
+      out.fit = fit_source(offline_scenario, src, filter::fit_options_for(offline_scenario.sim.site),
+                           stage(progress, s_end, 1.0));
     });
   return out;
 }

@@ -13,6 +13,7 @@
 #include "filter/calibration_filter.hpp"
 #include "filter/engine.hpp"
 #include "filter/offline/report.hpp"
+#include "tools/align.hpp"
 #include "tools/offline.hpp"
 #include "tools/pipeline.hpp"
 
@@ -26,6 +27,11 @@ struct CalibrateInputs {
   bool smooth = true;             ///< also run the iterated smoother (offline columns of the table)
   SmoothOptions smoother;
   bool fit = true;                ///< also run the paper's fit
+  /// --align S (> 0): the site attitude is not known. Align over the first S seconds
+  /// (tools/align.hpp); the online filter is the fine alignment's filter continued from t0 + S
+  /// (states.csv starts there), the navigation passes start there with the aligned state, and the
+  /// smoother and the fit start from the aligned base attitude. 0: the site attitude.
+  double align_s = 0.0;
 };
 
 /// An offline stage of `rins calibrate` that failed; the online result stands without it.
@@ -57,6 +63,7 @@ struct CalibrateSummary {
   NavigateSummary nav_prior, nav_final;
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit
+  std::optional<AlignmentSummary> alignment;  ///< with inputs.align_s > 0
   std::vector<StageFailure> failures;  ///< offline stages that failed (their column is then empty)
   std::string smoother_skipped;        ///< why the smoother did not run although asked (empty: it ran)
   std::filesystem::path states_path, calibration_path, resolved_path, imu_path, truth_path, smoothed_path;

@@ -13,6 +13,7 @@
 
 #include "models/units.hpp"
 #include "rotation/scheme.hpp"
+#include "tools/align.hpp"
 #include "tools/calibrate.hpp"
 #include "tools/csv.hpp"
 #include "tools/commands.hpp"
@@ -188,6 +189,7 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
 }  // namespace
 
 void print_summary(std::ostream& os, const CalibrateSummary& s) {
+  if (s.alignment) print_alignment(os, *s.alignment);
   os << "calibration at t = " << fixed(s.t1, 3) << " s, residuals to the prior; truth: "
      << (!s.have_truth              ? "none (give --truth)"
          : s.truth_from_scenario ? "parameters from the scenario, biases and states from the truth file"
@@ -214,7 +216,10 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
      << " % rejected by the gate, 0.1 % expected)" << (*m.reason ? ": " : "") << m.reason << '\n';
   print_nav_line(os, "prior", s.nav_prior);
   print_nav_line(os, "final", s.nav_final);
-  if (s.have_truth)
+  if (s.have_truth && s.alignment)
+    os << "  (free inertial from the aligned state at the end of the alignment window: the Schuler oscillation of "
+          "its attitude error dominates these maxima, not the calibration)\n";
+  else if (s.have_truth)
     os << "  (free inertial from the scenario's nav.initial errors: the Schuler oscillation of the initial attitude "
           "error dominates these maxima, not the calibration)\n";
   os << "  states       " << s.states_path.string() << '\n'
@@ -234,6 +239,7 @@ Command add_calibrate(CLI::App& app) {
     CalibrateInputs in;
     std::optional<filter::LayoutKind> layout;
     std::string out = "out/calibrate";
+    std::optional<double> align_s;
   };
   auto opt = std::make_shared<Options>();
   auto status = std::make_shared<ExitCode>(kOk);
@@ -254,10 +260,20 @@ Command add_calibrate(CLI::App& app) {
       ->excludes(opt->log.log);
   sub->add_flag("!--no-smooth", opt->in.smooth, "skip the smoothed column (the iterated CHOLMOD batch smoother)");
   sub->add_flag("!--no-fit", opt->in.fit, "skip the paper-fit column (rins fit)");
+  sub->add_option("--align", opt->align_s,
+                  "the site attitude is not known: align over the first S seconds at rest (coarse, then the fine "
+                  "ZUPT/gyrocompassing filter; the gimbals may turn); the calibration filter continues from the "
+                  "fine alignment at t0 + S with its attitude and covariance");
   add_layout_option(*sub, opt->layout);
   add_plots_flag(*sub, &opt->out);
   return {sub, [opt, status] {
             CalibrateInputs in = opt->in;
+            if (opt->align_s) {
+              if (!(*opt->align_s > 0.0 && std::isfinite(*opt->align_s)))
+                throw InputError("--align: S must be a number of seconds > 0 (got " + format_double(*opt->align_s) +
+                                 ")");
+              in.align_s = *opt->align_s;
+            }
             if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
               throw InputError("--states-rate-hz must be a number >= 0 (0: every sample)");
             in.out_dir = opt->out;

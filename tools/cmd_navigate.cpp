@@ -3,11 +3,14 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "tools/commands.hpp"
 #include "tools/plot.hpp"
+#include "tools/align.hpp"
 #include "tools/log_io.hpp"
 #include "models/units.hpp"
 
@@ -49,6 +52,7 @@ Command add_navigate(CLI::App& app) {
     ScenarioOptions scenario;
     LogOptions log;
     std::string out = "out/navigate";
+    std::optional<double> align_s;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
@@ -58,18 +62,36 @@ Command add_navigate(CLI::App& app) {
   opt->scenario.add_to(*sub, /*overrides=*/false);
   opt->log.add_to(*sub, /*required=*/true, "truth CSV with the log's times: adds the errors to nav.csv");
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
+  sub->add_option("--align", opt->align_s,
+                  "the site attitude is not known: align over the first S seconds at rest (coarse, then the fine "
+                  "ZUPT/gyrocompassing filter; the gimbals may turn) and navigate from there with the aligned "
+                  "attitude and compensation; prints heading, pitch, roll with 1 sigma");
   add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
             NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader,
-                              opt->log.source.log_format};
+                              opt->log.source.log_format, std::nullopt};
+            if (opt->align_s && !(*opt->align_s > 0.0 && std::isfinite(*opt->align_s)))
+              throw InputError("--align: S must be a number of seconds > 0 (got " + format_double(*opt->align_s) + ")");
             OutputFolder out(opt->out, "navigate");
             NavigateSummary s;
+            std::optional<AlignmentSummary> aligned;
             {
               Progress progress("navigate");
+              if (opt->align_s) {
+                SampleSource source;
+                source.log_path = in.log_path;
+                source.truth_path = in.truth_path;
+                source.reader = in.reader;
+                source.log_format = in.log_format;
+                source.log_format.map = scenario.log;
+                aligned = align_source(scenario, source, *opt->align_s);
+                in.start = navigation_start(*aligned);
+              }
               s = navigate_log(scenario, in, out, progress.callback());
             }
             std::ostringstream text;
+            if (aligned) print_alignment(text, *aligned);
             print_summary(text, s);
             commit_and_print(out, text.str());
           }};

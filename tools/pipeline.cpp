@@ -166,16 +166,23 @@ void check_navigation(const nav::NavState& x, const SampleStream& stream, const 
 
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& folder,
-                                const std::string& name, const ProgressFn& progress) {
+                                const std::string& name, const ProgressFn& progress, const NavStart* start) {
   const std::string who = "navigation (" + name + ")";
   const WallClock clock;
   SampleStream stream(source);  // bad input at the start is reported before anything is written
+  if (start != nullptr) {       // after an alignment: from its last sample
+    while (stream.sample().t < start->t)
+      if (!stream.next()) break;
+    if (stream.sample().t != start->t)
+      throw InputError(who + ": the source has no sample at t = " + format_double(start->t) +
+                       " s, where the alignment ended (" + stream.where() + ")");
+  }
   NavigateSummary out;
   out.have_truth = source.has_truth();
   out.nav_path = folder.final_path(name);
   NavWriter writer(folder.temp(name).string(), out.have_truth);
 
-  out.initial_state = initial_nav_state(scenario, stream.sample());
+  out.initial_state = start != nullptr ? start->state : initial_nav_state(scenario, stream.sample());
   out.t0 = stream.sample().t;
   nav::Navigator navigator(out.initial_state, stream.sample(), calibration, scenario.nav.vertical);
   for (bool first = true; first || stream.next(); first = false) {
@@ -212,7 +219,9 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
   source.reader = in.reader;
   source.log_format = in.log_format;
   source.log_format.map = scenario.log;
-  NavigateSummary out = navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
+  NavigateSummary out =
+      in.start ? navigate_source(scenario, source, in.start->calibration, folder, "nav.csv", progress, &*in.start)
+               : navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
   out.resolved_path = write_resolved_beside(scenario, folder);
   return out;
 }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "config/scenario.hpp"
@@ -118,12 +119,23 @@ class SampleStream {
   std::size_t count_ = 0;
 };
 
+/// Where free navigation starts when it does not start at the first sample with the site
+/// attitude: after an alignment (tools/align.hpp), at the sample of time `t` with `state`.
+struct NavStart {
+  double t = 0.0;
+  nav::NavState state;
+  models::ImuParameters calibration;  ///< the compensation handed on with the state (navigate_log)
+};
+
 struct NavigateInputs {
   std::string log_path;
   std::string truth_path;  ///< empty: no truth, no errors
   std::filesystem::path out_dir;
   CsvReaderOptions reader;
   LogFormatSpec log_format;  ///< csv-map: the scenario's log: section is used
+  /// Set (--align): navigate from start->t with start->state and start->calibration instead of
+  /// from t0 with the site attitude and the prior.
+  std::optional<NavStart> start;
 };
 
 struct NavigateSummary {
@@ -159,11 +171,13 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
                              const ProgressFn& progress = {});
 
 /// Free-inertial navigation of `source` with `calibration` as the compensation, from
-/// initial_nav_state and with the scenario's vertical-channel settings; writes the file `name`
-/// of `out` (with the error columns when the source has a truth). Throws LogError on bad input.
+/// initial_nav_state (or, with `start`, from start->state at the sample of time start->t, the rows
+/// before it not written) and with the scenario's vertical-channel settings; writes the file
+/// `name` of `out` (with the error columns when the source has a truth). Throws LogError on bad
+/// input, InputError when the source has no sample at start->t.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {}, const NavStart* start = nullptr);
 
 /// Measures wall time from construction.
 class WallClock {

@@ -69,8 +69,14 @@ bool parse_row(const std::string& line, models::ImuSample& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::cerr << "usage: embed_host IMU.csv\n";
+  if (argc != 2 && argc != 3) {
+    std::cerr << "usage: embed_host IMU.csv [ALIGN_S]   (ALIGN_S: the site attitude is not known: align over "
+                 "the first ALIGN_S seconds)\n";
+    return 2;
+  }
+  const double align_s = argc == 3 ? std::atof(argv[2]) : 0.0;
+  if (argc == 3 && !(align_s > 0.0)) {
+    std::cerr << "ALIGN_S must be a number of seconds > 0\n";
     return 2;
   }
   std::ifstream log(argv[1]);
@@ -94,7 +100,33 @@ int main(int argc, char** argv) {
     std::cerr << argv[1] << ": no initial epoch\n";
     return 2;
   }
-  filter::Engine engine(host_config(), sample);
+  const filter::EngineConfig config = host_config();
+  const auto make_engine = [&] {
+    if (align_s <= 0.0) return filter::Engine(config, sample);
+    filter::AlignmentConfig a;
+    a.window_s = align_s;
+    filter::Aligner aligner(config.filter, config.prior, config.site.position, a, sample);
+    while (!aligner.done()) {
+      if (aligner.phase() == filter::AlignPhase::Failed) {
+        std::cerr << argv[1] << ":" << row << ": alignment failed: " << filter::to_string(aligner.failure()) << "\n";
+        std::exit(2);
+      }
+      if (!next()) {
+        std::cerr << argv[1] << ": the log ends before the alignment window\n";
+        std::exit(2);
+      }
+      if (!filter::consumed(aligner.push(sample))) {
+        std::cerr << argv[1] << ":" << row << ": sample refused by the alignment\n";
+        std::exit(2);
+      }
+    }
+    const filter::AlignmentResult& r = aligner.result();
+    std::printf("aligned at t = %.3f s: heading %.5f deg, pitch %.5f deg, roll %.5f deg (1 sigma %.2f %.2f %.2f arcsec)\n",
+                r.t_end, r.angles.heading_rad / kDegToRad, r.angles.pitch_rad / kDegToRad, r.angles.roll_rad / kDegToRad,
+                r.angles_sigma[0] / kArcsecToRad, r.angles_sigma[1] / kArcsecToRad, r.angles_sigma[2] / kArcsecToRad);
+    return filter::Engine(config, std::move(aligner));
+  };
+  filter::Engine engine = make_engine();
   while (next()) {
     const filter::PushStatus st = engine.push(sample);
     if (!filter::consumed(st)) {

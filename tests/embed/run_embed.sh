@@ -48,4 +48,13 @@ if ! diff "$work/cli.rows" "$work/host.rows"; then
   echo "FAIL: the host's estimates differ from rins calibrate's (< cli, > host)"; exit 1
 fi
 grep -q "^model: fits" "$work/host.txt" || { echo "FAIL: the model verdict on the shipped scenario is not 'fits'"; exit 1; }
-echo "embed: the installed package builds, links only the core, and gives rins calibrate's estimates ($n rows, every printed digit)"
+# the site attitude not known: the host's Aligner → Engine and rins calibrate --align give the same
+"$rins" calibrate --log "$work/sim/imu.csv" --align 120 --no-smooth --no-fit --out "$work/cal_align" >"$work/cli_align.txt"
+"$host" "$work/sim/imu.csv" 120 >"$work/host_align.txt"
+extract "$work/cli_align.txt" >"$work/cli_align.rows"
+extract "$work/host_align.txt" >"$work/host_align.rows"
+[[ $(wc -l <"$work/cli_align.rows") -eq 12 ]] || { echo "FAIL: --align: expected 12 rows"; cat "$work/cli_align.txt"; exit 1; }
+if ! diff "$work/cli_align.rows" "$work/host_align.rows"; then
+  echo "FAIL: --align: the host's estimates differ from rins calibrate --align's (< cli, > host)"; exit 1
+fi
+echo "embed: the installed package builds, links only the core, and gives rins calibrate's estimates ($n rows, every printed digit; also aligned, --align 120)"

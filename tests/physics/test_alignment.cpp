@@ -21,6 +21,7 @@
 #include <string>
 
 #include "filter/alignment.hpp"
+#include "filter/engine.hpp"
 #include "models/imu_model.hpp"
 #include "models/units.hpp"
 #include "support/run_support.hpp"
@@ -230,6 +231,94 @@ TEST(Alignment, ImpossibleConfigurationsAreRefused) {
   models::Geodetic pole = s.sim.site.position;
   pole.lat_rad = 89.0 * kDegToRad;
   EXPECT_THROW(filter::Aligner(s.filter, s.prior, pole, window(60.0), sim.initial_sample()), std::invalid_argument);
+}
+
+
+// The host API: an Engine continues the aligner's filter; its attitude error stays inside the
+// covariance it was handed, and an engine not aligned yet is refused.
+TEST(Alignment, EngineContinuesFromTheAlignment) {
+  config::Scenario s = scenario_for({39.98, 211.0, -2.0, 2.0}, true, 300.0);
+  filter::EngineConfig cfg;
+  cfg.filter = s.filter;
+  cfg.prior = s.prior;
+  cfg.site.position = s.sim.site.position;  // the attitude is not known
+  models::Simulator sim(s.sim);
+  filter::Aligner aligner(cfg.filter, cfg.prior, cfg.site.position, window(120.0), sim.initial_sample());
+  EXPECT_THROW(filter::Engine(cfg, filter::Aligner(aligner)), std::invalid_argument);  // not done yet
+  models::ImuSample sample;
+  models::TruthState truth;
+  while (!aligner.done() && sim.next(sample, truth)) ASSERT_TRUE(filter::consumed(aligner.push(sample)));
+  ASSERT_TRUE(aligner.done());
+  filter::EngineConfig other = cfg;
+  other.filter.zupt_sigma_m_s *= 2.0;
+  EXPECT_THROW(filter::Engine(other, filter::Aligner(aligner)), std::invalid_argument);
+  filter::Engine engine(cfg, std::move(aligner));
+  while (sim.next(sample, truth)) ASSERT_EQ(engine.push(sample), filter::PushStatus::Ok);
+  const Eigen::Vector3d phi = nav::attitude_error(engine.nav_state().q_s_n, truth.q_s_n);
+  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(phi[k]), 3.0 * std::sqrt(engine.covariance()(k, k))) << k;
+}
+
+// The calibration without a known attitude: the fine alignment's filter continues from t0 + 120 s
+// over the paper's 1 h experiment; today's targets (test_calibration_accuracy.cpp, target 2): Δβ
+// error ≤ 0.1″ with 3σ ≤ 0.3″, lever-arm errors ≤ 0.3 mm with 3σ ≤ 1 mm, every calibration, drift
+// and bias error within 3σ.
+void aligned_calibration(const Case& c, std::uint64_t seed) {
+  using L = filter::DefaultLayout;
+  config::Scenario s = load_shipped("zhang2015");
+  s.sim.seed = seed;
+  s.sim.site.position.lat_rad = c.lat_deg * kDegToRad;
+  s.sim.site.heading_rad = c.heading_deg * kDegToRad;
+  s.sim.site.pitch_rad = c.pitch_deg * kDegToRad;
+  s.sim.site.roll_rad = c.roll_deg * kDegToRad;
+  models::Simulator sim(s.sim);
+  filter::Aligner aligner(s.filter, s.prior, s.sim.site.position, window(120.0), sim.initial_sample());
+  models::ImuSample sample;
+  models::TruthState truth;
+  while (!aligner.done() && sim.next(sample, truth)) ASSERT_TRUE(filter::consumed(aligner.push(sample)));
+  ASSERT_TRUE(aligner.done()) << filter::to_string(aligner.failure());
+  const filter::AlignmentResult r = aligner.result();
+  filter::CalibrationFilter f = std::move(aligner).release();
+  while (sim.next(sample, truth)) filter::push_or_throw(f, sample);
+  const filter::Estimate e = f.estimate();
+  const filter::Vector err = calibration_errors(e, s.sim.truth, truth);
+  const filter::Vector& sd = e.sigma;
+  const Eigen::Vector3d phi = nav::attitude_error(f.nav_state().q_s_n, truth.q_s_n);
+  std::printf("[measured] aligned calibration lat %.2f hdg %.1f p %.1f r %.1f (heading err at t0+120 s %.1f arcsec): "
+              "dbeta err %.3f %.3f arcsec (3sigma %.3f %.3f); lever err %.3f %.3f %.3f %.3f mm (3sigma %.3f %.3f %.3f "
+              "%.3f); final phi %.2f %.2f %.2f arcsec\n",
+              c.lat_deg, c.heading_deg, c.pitch_deg, c.roll_deg,
+              std::remainder(r.angles.heading_rad - s.sim.site.heading_rad, 2 * std::numbers::pi) / kArcsecToRad,
+              err[L::dbeta.idx] / kArcsecToRad, err[L::dbeta.idx + 1] / kArcsecToRad, 3 * sd[L::dbeta.idx] / kArcsecToRad,
+              3 * sd[L::dbeta.idx + 1] / kArcsecToRad, err[L::lever_y.idx] / units::kMmToM,
+              err[L::lever_y.idx + 1] / units::kMmToM, err[L::lever_z.idx] / units::kMmToM,
+              err[L::lever_z.idx + 1] / units::kMmToM, 3 * sd[L::lever_y.idx] / units::kMmToM,
+              3 * sd[L::lever_y.idx + 1] / units::kMmToM, 3 * sd[L::lever_z.idx] / units::kMmToM,
+              3 * sd[L::lever_z.idx + 1] / units::kMmToM, phi.x() / kArcsecToRad, phi.y() / kArcsecToRad,
+              phi.z() / kArcsecToRad);
+  std::printf("[measured]   gyro drift err %.4f %.4f %.4f deg/h (3sigma %.4f %.4f %.4f); accel bias err %.2f %.2f %.2f ug "
+              "(3sigma %.2f %.2f %.2f)\n",
+              err[9] / units::kDegPerHourToRadPerS, err[10] / units::kDegPerHourToRadPerS,
+              err[11] / units::kDegPerHourToRadPerS, 3 * sd[9] / units::kDegPerHourToRadPerS,
+              3 * sd[10] / units::kDegPerHourToRadPerS, 3 * sd[11] / units::kDegPerHourToRadPerS,
+              err[12] / units::kMicroGToMPerS2, err[13] / units::kMicroGToMPerS2, err[14] / units::kMicroGToMPerS2,
+              3 * sd[12] / units::kMicroGToMPerS2, 3 * sd[13] / units::kMicroGToMPerS2, 3 * sd[14] / units::kMicroGToMPerS2);
+  EXPECT_EQ(f.stats().health_failures, 0u) << f.health_message();
+  for (int i = L::kNav; i < L::kSize; ++i)
+    EXPECT_LE(std::abs(err[i]), 3.0 * sd[i]) << "state " << L::state_names[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(phi[i]), 3.0 * sd[i]) << "phi " << i;
+  for (int i = L::dbeta.idx; i < L::dbeta.end(); ++i) {
+    EXPECT_LE(std::abs(err[i]), 0.1 * kArcsecToRad) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(3 * sd[i], 0.3 * kArcsecToRad) << L::state_names[static_cast<std::size_t>(i)];
+  }
+  for (int i = L::lever_y.idx; i < L::lever_z.end(); ++i) {
+    EXPECT_LE(std::abs(err[i]), 0.3 * units::kMmToM) << L::state_names[static_cast<std::size_t>(i)];
+    EXPECT_LE(3 * sd[i], 1.0 * units::kMmToM) << L::state_names[static_cast<std::size_t>(i)];
+  }
+}
+
+TEST(AlignedCalibration, PaperExperimentWithoutAKnownAttitudeMeetsTheTargets) {
+  aligned_calibration({39.98, 123.4, 2.0, -2.0}, 1);
+  aligned_calibration({-33.9, 269.8, -2.0, 2.0}, 2);
 }
 
 }  // namespace

@@ -104,6 +104,27 @@ class SimulatorFilterTest(unittest.TestCase):
         self.assertGreater(st["zupt_accepted"], 0)
         self.assertEqual(f.nav_state()["t"], log["t"][-1])
 
+    def test_aligned_filter_continues_after_the_window(self):
+        log = self.log
+        rows = (log["t"][1:], log["dtheta"][1:], log["dvel"][1:], log["enc"][1:])
+        f, a, used = rins.CalibrationFilter.aligned(self.scenario, rins.ImuSample.from_log(log), 20.0, *rows)
+        self.assertEqual(a["t_end"], log["t"][used])  # the last row it took: rows[used - 1], log row `used`
+        self.assertGreaterEqual(a["t_end"] - log["t"][0], 20.0)
+        self.assertEqual(f.nav_state()["t"], a["t_end"])
+        # the truth of the base attitude (the site's) within 3 sigma of the alignment
+        site = self.scenario.site
+        sd = a["angles_sigma_rad"]
+        self.assertLessEqual(abs(a["pitch_rad"] - site["pitch_rad"]), 3 * sd[1])
+        self.assertLessEqual(abs(a["roll_rad"] - site["roll_rad"]), 3 * sd[2])
+        dh = (a["heading_rad"] - site["heading_rad"] + np.pi) % (2 * np.pi) - np.pi
+        self.assertLessEqual(abs(dh), 3 * sd[0])
+        self.assertEqual(f.push(*(r[used:] for r in rows)), len(rows[0]) - used)
+        self.assertEqual(f.nav_state()["t"], log["t"][-1])
+        with self.assertRaisesRegex(ValueError, "longer than the rows"):
+            rins.CalibrationFilter.aligned(self.scenario, rins.ImuSample.from_log(log), 40.0, *rows)
+        with self.assertRaisesRegex(ValueError, "window"):
+            rins.CalibrationFilter.aligned(self.scenario, rins.ImuSample.from_log(log), 0.0, *rows)
+
     def test_push_in_pieces_is_push_at_once(self):
         f, g = self.make_filter(), self.make_filter()
         log = self.log

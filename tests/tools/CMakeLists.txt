@@ -38,6 +38,19 @@ add_test(NAME cli_simulate_overrides_resolved
   COMMAND grep -Eq "seed: 7" ${RINS_CLI_OUT}/sim/scenario.resolved.yaml)
 set_tests_properties(cli_navigate_truth cli_navigate_no_truth cli_navigate_scenario_beside_log
   cli_simulate_overrides_resolved PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
+# --align S: the site attitude found from the log (docs/DESIGN.md §3.5); bad S and a window longer
+# than the log are bad input
+rins_cli_test(cli_navigate_align 0 "heading [0-9.]+ deg ± [0-9.]+ arcsec, pitch -?[0-9.]+ deg ± [0-9.]+ arcsec, roll .*error against the truth: heading"
+  navigate --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --align 40 --out ${RINS_CLI_OUT}/nav_align)
+rins_cli_test(cli_navigate_align_longer_than_log 2 "rins: error: --align 100: the alignment window is longer than the data"
+  navigate --log ${RINS_CLI_OUT}/sim/imu.csv --align 100 --out ${RINS_CLI_OUT}/nav_align_long)
+rins_cli_test(cli_navigate_align_not_positive 2 "rins: error: --align: S must be a number of seconds > 0"
+  navigate --log ${RINS_CLI_OUT}/sim/imu.csv --align 0 --out ${RINS_CLI_OUT}/nav_align_zero)
+rins_cli_test(cli_calibrate_align 0 "alignment \\(--align 40\\).*"
+  calibrate --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --align 40 --no-smooth --no-fit
+  --out ${RINS_CLI_OUT}/cal_align)
+set_tests_properties(cli_navigate_align cli_navigate_align_longer_than_log cli_navigate_align_not_positive
+  cli_calibrate_align PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
 rins_cli_test(cli_run 0 "horizontal position error" run --duration-s 60 --out ${RINS_CLI_OUT}/run)
 
 # bad usage

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "convert.hpp"
+#include "filter/alignment.hpp"
 #include "filter/calibration_filter.hpp"
 #include "filter/engine.hpp"
 #include "filter/offline/report.hpp"
@@ -36,6 +37,58 @@ class FilterBinding {
   FilterBinding(const config::Scenario& scenario, const models::ImuSample& first)
       : f_(std::make_unique<filter::CalibrationFilter>(scenario.filter, tools::initial_nav_state(scenario, first),
                                                        first, scenario.prior, scenario.sim.site.position)) {}
+
+  explicit FilterBinding(filter::CalibrationFilter&& f) : f_(std::make_unique<filter::CalibrationFilter>(std::move(f))) {}
+
+  /// --align S of the CLI over arrays: the aligner fed row by row until done; the filter that
+  /// continues from there, the alignment as a dict and the number of rows it used.
+  static py::tuple aligned(const config::Scenario& scenario, const models::ImuSample& first, double window_s,
+                           const DoubleArray& t, const DoubleArray& dtheta, const DoubleArray& dvel,
+                           const DoubleArray& enc) {
+    const auto n = static_cast<std::size_t>(t.ndim() == 1 ? t.shape(0) : 0);
+    check_shape(t, "t", n, 0);
+    check_shape(dtheta, "dtheta", n, 3);
+    check_shape(dvel, "dvel", n, 3);
+    check_shape(enc, "enc", n, 2);
+    filter::AlignmentConfig a;
+    a.window_s = window_s;
+    std::optional<filter::Aligner> aligner;
+    try {
+      aligner.emplace(scenario.filter, scenario.prior, scenario.sim.site.position, a, first);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    std::size_t i = 0;
+    for (; i < n && !aligner->done() && aligner->phase() != filter::AlignPhase::Failed; ++i) {
+      const models::ImuSample sample = sample_at(t.data(), dtheta.data(), dvel.data(), enc.data(), i);
+      const filter::PushStatus st = aligner->push(sample);
+      if (!filter::consumed(st))
+        throw py::value_error("row " + std::to_string(i) + " (t = " + tools::format_double(sample.t) +
+                              " s): alignment: " + filter::to_string(st));
+    }
+    if (aligner->phase() == filter::AlignPhase::Failed)
+      throw py::value_error(std::string("alignment failed at row ") + std::to_string(i - 1) + ": " +
+                            filter::to_string(aligner->failure()));
+    if (!aligner->done())
+      throw py::value_error("the alignment window (" + tools::format_double(window_s) +
+                            " s) is longer than the rows given");
+    const filter::AlignmentResult& r = aligner->result();
+    py::dict d;
+    d["t_start"] = r.t_start;
+    d["t_coarse"] = r.t_coarse;
+    d["t_end"] = r.t_end;
+    d["heading_rad"] = r.angles.heading_rad;
+    d["pitch_rad"] = r.angles.pitch_rad;
+    d["roll_rad"] = r.angles.roll_rad;
+    d["angles_sigma_rad"] = r.angles_sigma;
+    d["C_b_n"] = r.C_b_n;
+    d["P_phi"] = r.P_phi;
+    d["nav_state"] = nav_state_dict(r.state);
+    d["calibration"] = parameters_dict(r.calibration);
+    d["zupts_accepted"] = r.zupts_accepted;
+    d["zupts_rejected"] = r.zupts_rejected;
+    return py::make_tuple(FilterBinding(std::move(*aligner).release()), d, i);
+  }
 
   std::size_t push(const DoubleArray& t, const DoubleArray& dtheta, const DoubleArray& dvel, const DoubleArray& enc) {
     const auto n = static_cast<std::size_t>(t.ndim() == 1 ? t.shape(0) : 0);
@@ -152,6 +205,15 @@ void bind_filter(py::module_& m) {
            py::arg("first_sample"),
            "first_sample: the initial epoch t0 (row 0 of a log: ImuSample.from_log(log)). Raises ValueError on "
            "an impossible filter configuration.")
+      .def_static("aligned", &FilterBinding::aligned, py::arg("scenario"), py::arg("first_sample"),
+                  py::arg("window_s"), py::arg("t"), py::arg("dtheta"), py::arg("dvel"), py::arg("enc"),
+                  "The site attitude is not known (rins calibrate --align S): align over the first window_s "
+                  "seconds of the rows (arrays as push) with the scenario's prior, filter and site position; returns "
+                  "(filter, alignment, rows_used): the filter that continues from the end of the window (push the "
+                  "rows from rows_used on), the alignment as a dict (t_start, t_coarse, t_end s; heading_rad, "
+                  "pitch_rad, roll_rad and angles_sigma_rad (3,) of the base; C_b_n (3,3); P_phi (3,3) rad^2 ENU; "
+                  "nav_state; calibration; zupts_accepted, zupts_rejected). Raises ValueError when the alignment "
+                  "fails (the unit moved, ...) or the rows end before the window does.")
       .def("push", &FilterBinding::push, py::arg("t"), py::arg("dtheta"), py::arg("dvel"), py::arg("enc"),
            "Push every row, in order: t (N,) s, increasing, after the first sample's; dtheta (N,3) rad and "
            "dvel (N,3) m/s, increments over (t - dt, t], frame s; enc (N,2) encoder angles (x, z), rad. "
