@@ -10,7 +10,7 @@ allowed() {  # the include prefixes a folder may use
     rotation) echo "rotation/" ;;
     models) echo "models/ rotation/" ;;
     nav) echo "nav/ models/earth models/geodesy models/imu models/units rotation/" ;;
-    filter) echo "filter/ekf filter/state_layout filter/layout_ops filter/error_model filter/propagation filter/calibration_filter filter/engine nav/ models/earth models/geodesy models/imu models/units rotation/" ;;
+    filter) echo "filter/ekf filter/state_layout filter/layout_ops filter/error_model filter/propagation filter/calibration_filter filter/alignment filter/engine nav/ models/earth models/geodesy models/imu models/units rotation/" ;;
     filter/offline) echo "filter/ nav/ models/ rotation/" ;;
     filter/analysis) echo "filter/ nav/ models/ rotation/" ;;
     config) echo "config/ filter/ nav/ models/ rotation/" ;;
