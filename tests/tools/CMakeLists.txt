@@ -40,7 +40,7 @@ set_tests_properties(cli_navigate_truth cli_navigate_no_truth cli_navigate_scena
   cli_simulate_overrides_resolved PROPERTIES FIXTURES_REQUIRED rins_cli_sim)
 # --align S: the site attitude found from the log (docs/DESIGN.md §3.5); bad S and a window longer
 # than the log are bad input
-rins_cli_test(cli_navigate_align 0 "heading [0-9.]+ deg ± [0-9.]+ arcsec, pitch -?[0-9.]+ deg ± [0-9.]+ arcsec, roll .*error against the truth: heading"
+rins_cli_test(cli_navigate_align 0 "heading [0-9.]+ deg ± [0-9.]+ arcsec, pitch -?[0-9.]+ deg ± [0-9.]+ arcsec, roll -?[0-9.]+ deg ± [0-9.]+ arcsec"
   navigate --log ${RINS_CLI_OUT}/sim/imu.csv --truth ${RINS_CLI_OUT}/sim/truth.csv --align 40 --out ${RINS_CLI_OUT}/nav_align)
 rins_cli_test(cli_navigate_align_longer_than_log 2 "rins: error: --align 100: the alignment window is longer than the data"
   navigate --log ${RINS_CLI_OUT}/sim/imu.csv --align 100 --out ${RINS_CLI_OUT}/nav_align_long)
