@@ -185,6 +185,13 @@ CalibrationFilterT<L>::CalibrationFilterT(const FilterConfig& cfg, const nav::Na
 }
 
 template <class L>
+void CalibrationFilterT<L>::set_initial_attitude_covariance(const Eigen::Matrix3d& P_phi) {
+  P_.template middleRows<L::att.dof>(L::att.idx).setZero();
+  P_.template middleCols<L::att.dof>(L::att.idx).setZero();
+  blk<L::att, L::att>(P_) = 0.5 * (P_phi + P_phi.transpose());
+}
+
+template <class L>
 PushStatus CalibrationFilterT<L>::push(const models::ImuSample& s) noexcept {
   const bool finite = std::isfinite(s.t) && s.dtheta.allFinite() && s.dvel.allFinite() &&
                       std::isfinite(s.enc_x) && std::isfinite(s.enc_z);

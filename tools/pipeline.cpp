@@ -178,13 +178,14 @@ void check_navigation(const nav::NavState& x, const SampleStream& stream, const 
 // ---- navigation ------------------------------------------------------------------------------
 
 NavigatePass::NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
-                           const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name)
+                           const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name,
+                           const NavStart* start)
     : who_("navigation (" + name + ")"),
       out_([&] {
         NavigateSummary s;
         s.have_truth = have_truth;
         s.nav_path = folder.final_path(name);
-        s.initial_state = initial_nav_state(scenario, stream.sample());
+        s.initial_state = start != nullptr ? start->state : initial_nav_state(scenario, stream.sample());
         s.t0 = stream.sample().t;
         return s;
       }()),
@@ -228,9 +229,16 @@ NavigateSummary NavigatePass::finish() {
 
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& folder,
-                                const std::string& name, const ProgressFn& progress) {
+                                const std::string& name, const ProgressFn& progress, const NavStart* start) {
   SampleStream stream(source);  // bad input at the start is reported before anything is written
-  NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name);
+  if (start != nullptr) {       // after an alignment: from its last sample
+    while (stream.sample().t < start->t)
+      if (!stream.next()) break;
+    if (stream.sample().t != start->t)
+      throw InputError("navigation (" + name + "): the source has no sample at t = " + format_double(start->t) +
+                       " s, where the alignment ended (" + stream.where() + ")");
+  }
+  NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name, start);
   while (stream.next()) {
     pass.push(stream);
     if (progress && stream.count() % kProgressEvery == 0) progress(stream.fraction());
@@ -250,7 +258,9 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
   source.reader = in.reader;
   source.log_format = in.log_format;
   source.log_format.map = scenario.log;
-  NavigateSummary out = navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
+  NavigateSummary out =
+      in.start ? navigate_source(scenario, source, in.start->calibration, folder, "nav.csv", progress, &*in.start)
+               : navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
   out.resolved_path = write_resolved_beside(scenario, folder);
   return out;
 }

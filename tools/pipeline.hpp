@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "config/scenario.hpp"
@@ -167,12 +168,23 @@ class SampleStream {
   GapReport gaps_;
 };
 
+/// Where free navigation starts when it does not start at the first sample with the site
+/// attitude: after an alignment (tools/align.hpp), at the sample of time `t` with `state`.
+struct NavStart {
+  double t = 0.0;
+  nav::NavState state;
+  models::ImuParameters calibration;  ///< the compensation handed on with the state (navigate_log)
+};
+
 struct NavigateInputs {
   std::string log_path;
   std::string truth_path;  ///< empty: no truth, no errors
   std::filesystem::path out_dir;
   CsvReaderOptions reader;
   LogFormatSpec log_format;  ///< csv-map: the scenario's log: section is used
+  /// Set (--align): navigate from start->t with start->state and start->calibration instead of
+  /// from t0 with the site attitude and the prior.
+  std::optional<NavStart> start;
 };
 
 struct NavigateSummary {
@@ -214,8 +226,10 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
 /// push() after every stream.next(), finish() at the end. Throws as navigate_source.
 class NavigatePass {
  public:
+  /// `start`: after an alignment, its state at the stream's current sample (nullptr: the site's).
   NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
-               const models::ImuParameters& calibration, OutputFolder& out, const std::string& name);
+               const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
+               const NavStart* start = nullptr);
   NavigatePass(const NavigatePass&) = delete;
   NavigatePass& operator=(const NavigatePass&) = delete;
   /// Navigates the stream's current sample and writes its row.
@@ -234,11 +248,13 @@ class NavigatePass {
 };
 
 /// Free-inertial navigation of `source` with `calibration` as the compensation, from
-/// initial_nav_state and with the scenario's vertical-channel settings; writes the file `name`
-/// of `out` (with the error columns when the source has a truth). Throws LogError on bad input.
+/// initial_nav_state (or, with `start`, from start->state at the sample of time start->t, the rows
+/// before it not written) and with the scenario's vertical-channel settings; writes the file
+/// `name` of `out` (with the error columns when the source has a truth). Throws LogError on bad
+/// input, InputError when the source has no sample at start->t.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
-                                const ProgressFn& progress = {});
+                                const ProgressFn& progress = {}, const NavStart* start = nullptr);
 
 /// Progress is reported every this many samples.
 inline constexpr std::size_t kProgressEvery = 4096;
