@@ -95,7 +95,9 @@ TEST(SmootherLayouts, OnOneLinearizationTheFullLayoutsSmoothersAgreeWithTheForwa
     const double fwd = std::sqrt(rts.PK(i, i));
     const double rel = std::abs(std::sqrt(b.PK(i, i)) - fwd) / fwd;
     worst_fwd = std::max(worst_fwd, rel);
-    if (i >= L::accel_bias.end()) EXPECT_LE(rel, 1e-6) << L::state_names[static_cast<std::size_t>(i)];
+    if (i >= L::accel_bias.end()) {
+      EXPECT_LE(rel, 1e-6) << L::state_names[static_cast<std::size_t>(i)];
+    }
   }
   const auto cal = [](const filter::StateMatrix<L>& P) { return P.template bottomRightCorner<L::kCal, L::kCal>(); };
   for (const filter::SmoothedStartT<L>* o : {&fp, &b}) {

@@ -213,7 +213,9 @@ TEST(GapBridge, TheGyroIncrementsAddUpToTheEncoderRotationWhereverARampStarts) {
       // the rotation over [t_a, t_b] is the encoders' (exact), the plain interpolation misses it
       const double truth = b.enc_z - a.enc_z;
       EXPECT_NEAR(sum, truth, 1e-12) << "k " << k << " tau " << tau;
-      if (tau > ta) EXPECT_GT(std::abs(linear - truth), 1e-5) << "k " << k << " tau " << tau;
+      if (tau > ta) {
+        EXPECT_GT(std::abs(linear - truth), 1e-5) << "k " << k << " tau " << tau;
+      }
     }
   }
 }

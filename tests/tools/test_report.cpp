@@ -136,7 +136,7 @@ TEST(Report, TableRowsUnitsAndTruth) {
 }
 
 TEST(Report, AngleErrorsWrap) {
-  filter::CalibrationRow r{"theta_ay", "deg", 179.0, -179.0, 1.0, true};
+  filter::CalibrationRow r{"theta_ay", "deg", 179.0, -179.0, 1.0, true, std::nullopt};
   EXPECT_NEAR(*r.error(), 2.0, 1e-12);
   r.angle = false;
   EXPECT_NEAR(*r.error(), -358.0, 1e-12);
