@@ -425,8 +425,9 @@ def calibrate_table(rep, folder):
     path = os.path.join(folder, "table.csv")
     if not os.path.isfile(path):
         return
-    t = read_csv(path, text_columns=("parameter", "unit"))
+    t = read_csv(path, text_columns=("parameter", "unit", "observability"))
     decimals = {"deg/h": 5, "deg": 2, "ug": 2}
+    obs = t.get("observability")  # the online σ/σ₀ class (empty for the polar forms)
     rows = []
     for i, name in enumerate(t["parameter"]):
         unit = t["unit"][i]
@@ -436,11 +437,19 @@ def calibrate_table(rep, folder):
             est, s3 = t[m][i], t[m + "_3sigma"][i]
             cells.append("-" if math.isnan(est) else f"{est:.{d}f} ± {s3:.{d}f}")
         cells.append("µg" if unit == "ug" else "°/h" if unit == "deg/h" else unit)
+        if obs is not None:
+            ratio = t["sigma_ratio"][i]
+            cells.append("" if not obs[i] else f"{obs[i]} (σ/σ₀ {ratio:.2f})")
         rows.append(cells)
+    header = ["parameter", "truth", "online ± 3σ", "smoothed ± 3σ", "paper fit ± 3σ", "unit"]
+    if obs is not None:
+        header.append("data (online σ/σ₀)")
     rep.sections.append(
         "<h2>Calibration table</h2>\n" + table_html(
-            rows, ["parameter", "truth", "online ± 3σ", "smoothed ± 3σ", "paper fit ± 3σ", "unit"],
-            "Residuals to the prior (compensated − prior; truth = true − prior), from table.csv"))
+            rows, header,
+            "Residuals to the prior (compensated − prior; truth = true − prior), from table.csv; the last "
+            "column classifies how much the run informed each state (σ/σ₀ below 0.1 observable, above 0.5 "
+            "unobservable)"))
 
 
 def summary_text(rep, folder, name="summary.txt"):
