@@ -1,5 +1,5 @@
 #pragma once
-// Alignment of a base at rest whose attitude is not known (docs/DESIGN.md §3.5): a coarse
+// Alignment of a base at rest whose attitude is not known (docs/DESIGN.md §3.6): a coarse
 // analytic alignment (nav::CoarseAlignment: gravity and Earth rate in the base frame, TRIAD) over
 // the first part of a window of S seconds, then a fine alignment over the rest of it: the online
 // calibration filter of the layout (its states: attitude, velocity, position errors, gyro drift,
