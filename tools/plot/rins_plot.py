@@ -439,7 +439,7 @@ def calibrate_table(rep, folder):
         cells.append("µg" if unit == "ug" else "°/h" if unit == "deg/h" else unit)
         if obs is not None:
             ratio = t["sigma_ratio"][i]
-            cells.append("" if not obs[i] else f"{obs[i]} (σ/σ₀ {ratio:.2f})")
+            cells.append("" if not obs[i] else f"{obs[i]} (σ/σ₀ {ratio:.2g})")
         rows.append(cells)
     header = ["parameter", "truth", "online ± 3σ", "smoothed ± 3σ", "paper fit ± 3σ", "unit"]
     if obs is not None:
