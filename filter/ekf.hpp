@@ -48,10 +48,8 @@ struct UpdateOutcome {
 /// (ZUPT, velocity and position fixes), with residual r = z − H x̂ (x̂ = 0 in an error-state
 /// filter between resets). Gate: reject when NIS > gate (gate <= 0 disables); P and dx are then
 /// untouched. Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, K = P Hᵀ S⁻¹ from an LDLT of S,
-/// without forming H, written out as the symmetric rank-2M update
-///   P ← P + U Kᵀ + K Uᵀ,  U = ½ K S − P Hᵀ
-/// (the same expression expanded: −K H P − P Hᵀ Kᵀ + K (H P Hᵀ + R) Kᵀ), computed on the lower
-/// triangle and mirrored, so P stays exactly symmetric: M·N(N+1) multiply-adds.
+/// without forming H: A = (I − KH) P = P − K (P Hᵀ)ᵀ, then P = A + (K R − A Hᵀ) Kᵀ, both as
+/// column-wise fixed-size products (2·M·N² multiply-adds), and P made exactly symmetric.
 template <int M, int N>
 UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matrix<double, N, 1>& dx, int idx,
                                      const Eigen::Matrix<double, M, 1>& r, const Eigen::Matrix<double, M, M>& R,
@@ -61,21 +59,21 @@ UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matr
   const Eigen::Matrix<double, M, M> S = PHt.template middleRows<M>(idx) + R;
   const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(S);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
-  const Eigen::Matrix<double, M, M> S_inv = ldlt.solve(Eigen::Matrix<double, M, M>::Identity());
   out.nis = r.dot(ldlt.solve(r));
   out.log_det_S = ldlt.vectorD().array().log().sum();
   if (!std::isfinite(out.nis) || (gate > 0.0 && out.nis > gate)) return out;
-  const Eigen::Matrix<double, N, M> K = PHt.lazyProduct(S_inv);
+  const Eigen::Matrix<double, N, M> K = ldlt.solve(PHt.transpose()).transpose();
   dx.noalias() += K * r;
-  const Eigen::Matrix<double, N, M> U = 0.5 * K.lazyProduct(S) - PHt;
-  for (int j = 0; j < N; ++j) {
-    // rows j..N−1 of column j
-    Eigen::Matrix<double, N, 1> c = U.col(0) * K(j, 0) + K.col(0) * U(j, 0);
-    for (int m = 1; m < M; ++m) c += U.col(m) * K(j, m) + K.col(m) * U(j, m);
-    P.col(j).tail(N - j) += c.tail(N - j);
-  }
+  // The Joseph form itself, not an expansion of it that assumes the optimal gain: with a ZUPT σ far
+  // below the prior's (R ≪ H P Hᵀ), P − K S Kᵀ-type forms lose the posterior to cancellation and
+  // to the rounding of K, which the Joseph form is insensitive to at first order.
+  // A = (I − KH) P = P − K (PHt)ᵀ;  P = A (I − KH)ᵀ + K R Kᵀ = A + (K R − A Hᵀ) Kᵀ. Column by
+  // column as fixed-size products (no general matrix-product path at these sizes).
+  for (int j = 0; j < N; ++j) P.col(j).noalias() -= K.lazyProduct(PHt.row(j).transpose());
+  const Eigen::Matrix<double, N, M> W = K.lazyProduct(R) - P.template middleCols<M>(idx);
+  for (int j = 0; j < N; ++j) P.col(j).noalias() += W.lazyProduct(K.row(j).transpose());
   for (int j = 1; j < N; ++j)
-    for (int i = 0; i < j; ++i) P(i, j) = P(j, i);
+    for (int i = 0; i < j; ++i) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
   out.accepted = true;
   return out;
 }
