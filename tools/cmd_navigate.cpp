@@ -81,13 +81,7 @@ Command add_navigate(CLI::App& app) {
             {
               Progress progress("navigate");
               if (opt->align_s) {
-                SampleSource source;
-                source.log_path = in.log_path;
-                source.truth_path = in.truth_path;
-                source.reader = in.reader;
-                source.log_format = in.log_format;
-                source.log_format.map = scenario.log;
-                aligned = align_source(scenario, source, *opt->align_s);
+                aligned = align_source(scenario, log_source(scenario, in), *opt->align_s);
                 in.start = navigation_start(*aligned);
               }
               s = navigate_log(scenario, in, out, progress.callback());

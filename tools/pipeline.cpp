@@ -250,14 +250,19 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
   return out;
 }
 
-NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, OutputFolder& folder,
-                             const ProgressFn& progress) {
+SampleSource log_source(const config::Scenario& scenario, const NavigateInputs& in) {
   SampleSource source;
   source.log_path = in.log_path;
   source.truth_path = in.truth_path;
   source.reader = in.reader;
   source.log_format = in.log_format;
   source.log_format.map = scenario.log;
+  return source;
+}
+
+NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, OutputFolder& folder,
+                             const ProgressFn& progress) {
+  const SampleSource source = log_source(scenario, in);
   NavigateSummary out =
       in.start ? navigate_source(scenario, source, in.start->calibration, folder, "nav.csv", progress, &*in.start)
                : navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);

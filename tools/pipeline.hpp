@@ -209,6 +209,9 @@ struct NavigateSummary {
 /// (tools/finite.hpp): `who` names the computation ("navigation with the prior calibration").
 void check_navigation(const nav::NavState& x, const SampleStream& stream, const std::string& who);
 
+/// The log that `inputs` names, read with the scenario's `log:` mapping.
+SampleSource log_source(const config::Scenario& scenario, const NavigateInputs& inputs);
+
 /// Free-inertial navigation of a log with the scenario's prior calibration and nav settings;
 /// writes nav.csv (with the error columns when a truth is given; its rows must have the log's
 /// times exactly) and the resolved scenario into `out` (committed by the caller; inputs.out_dir

@@ -21,6 +21,7 @@
 #include "filter/layout_ops.hpp"
 #include "filter/offline/smoother.hpp"
 #include "support/run_support.hpp"
+#include "support/smoother_support.hpp"
 
 namespace rins::test {
 namespace {
@@ -32,20 +33,6 @@ config::Scenario full_size_effect(double duration_s) {
   EXPECT_EQ(s.filter.layout, filter::LayoutKind::Full);
   s.sim.duration_s = duration_s;
   return s;
-}
-
-filter::SampleReplay simulate(const config::Scenario& s) {
-  return [s](const std::function<void(const models::ImuSample&)>& sink) {
-    models::Simulator sim(s.sim);
-    models::ImuSample x;
-    models::TruthState t;
-    while (sim.next(x, t)) sink(x);
-  };
-}
-
-filter::RunStart start_of(const config::Scenario& s) {
-  models::Simulator sim(s.sim);
-  return {initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position};
 }
 
 /// The online filter's σ at the end of the run.

@@ -9,26 +9,13 @@
 
 #include "filter/offline/smoother.hpp"
 #include "support/run_support.hpp"
+#include "support/smoother_support.hpp"
 #include "models/units.hpp"
 
 namespace rins::test {
 namespace {
 
 using L = filter::DefaultLayout;
-
-filter::SampleReplay simulate(const config::Scenario& s) {
-  return [s](const std::function<void(const models::ImuSample&)>& sink) {
-    models::Simulator sim(s.sim);
-    models::ImuSample x;
-    models::TruthState t;
-    while (sim.next(x, t)) sink(x);
-  };
-}
-
-filter::RunStart start_of(const config::Scenario& s) {
-  models::Simulator sim(s.sim);
-  return {initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position};
-}
 
 TEST(Smoothers, RtsAndCholmodBatchAgreeOnTheSameLinearization) {
   config::Scenario s = load_shipped("zhang2015");

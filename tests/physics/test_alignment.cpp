@@ -264,12 +264,8 @@ TEST(Alignment, EngineContinuesFromTheAlignment) {
 // and bias error within 3σ.
 void aligned_calibration(const Case& c, std::uint64_t seed) {
   using L = filter::DefaultLayout;
-  config::Scenario s = load_shipped("zhang2015");
+  config::Scenario s = scenario_for(c, /*rotating=*/true, load_shipped("zhang2015").sim.duration_s);
   s.sim.seed = seed;
-  s.sim.site.position.lat_rad = c.lat_deg * kDegToRad;
-  s.sim.site.heading_rad = c.heading_deg * kDegToRad;
-  s.sim.site.pitch_rad = c.pitch_deg * kDegToRad;
-  s.sim.site.roll_rad = c.roll_deg * kDegToRad;
   models::Simulator sim(s.sim);
   filter::Aligner aligner(s.filter, s.prior, s.sim.site.position, window(120.0), sim.initial_sample());
   models::ImuSample sample;
