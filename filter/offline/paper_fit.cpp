@@ -145,6 +145,16 @@ struct Step {
   double turn_z = 0.0, rate_z = 0.0;            // |Δθz| and |mean θ̇z| of the interval
 };
 
+/// The sandwich covariance of a period's (b_x, b_y) as a function of the lever arms held fixed:
+/// with z = [lever; 1], the score of block b on the bias rows of A⁻¹ is B_b z (B_b: 2 × 5, linear
+/// in z because the measured column and the locals are), and Σ_b (B_b z)(B_b z)ᵀ has the entries
+/// zᵀ q[0] z, zᵀ q[1] z (off-diagonal), zᵀ q[2] z with q[0] = Σ_b β_b0 β_b0ᵀ, q[1] = Σ_b β_b0 β_b1ᵀ,
+/// q[2] = Σ_b β_b1 β_b1ᵀ (β_bi: row i of B_b, as a column).
+struct BiasScores {
+  std::array<Eigen::Matrix<double, 5, 5>, 3> q{Eigen::Matrix<double, 5, 5>::Zero(), Eigen::Matrix<double, 5, 5>::Zero(),
+                                               Eigen::Matrix<double, 5, 5>::Zero()};
+};
+
 /// One fit window (a period or a stage): running regressors and the Gram matrix of
 /// [regressors, v] per axis (lower triangle): E and N, and for a stage also U (the free vertical
 /// velocity error, whose step at an X turn carries r_z·e_y: DESIGN.md §3.3).
@@ -158,9 +168,14 @@ struct Window {
   Increment sum;
   std::array<Eigen::MatrixXd, 3> gram;  // E, N; U for stages only
   Eigen::Matrix3d gram_up = Eigen::Matrix3d::Zero();   // [1, τ, free vertical velocity error]
-  std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // periods: the Gram matrices per full Z turn
+  std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // open period: the Gram matrices per full Z turn
   std::vector<Eigen::Matrix3d> blocks_up;
   Eigen::VectorXd x;
+  // closed period (compress): the blocks reduced to what the sandwich covariances need, so that
+  // a period keeps a fixed amount of data however many turns it had
+  std::size_t n_blocks = 0;
+  std::array<std::optional<BiasScores>, 2> bias_scores;  // E, N
+  std::optional<Eigen::Matrix2d> cov_up;                 // of the vertical fit's locals (1, τ)
 
   int cols() const { return stage ? kStageCols : trend + 8; }  // τ^0..τ^P, Jx, Jy, L0..L3, v
 
@@ -218,6 +233,10 @@ struct Window {
   Eigen::MatrixXd full(int k) const { return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>(); }
 };
 
+/// A period that closed: its per-turn blocks reduced to BiasScores and the vertical covariance
+/// (exact: nothing of them depends on the iteration but the lever arms, which enter linearly), then freed.
+void compress(Window& w);
+
 }  // namespace
 
 struct PaperFit::Impl {
@@ -264,7 +283,10 @@ struct PaperFit::Impl {
   }
 
   void close_period() {
-    if (period) periods.push_back(std::move(*period));
+    if (period) {
+      compress(*period);
+      periods.push_back(std::move(*period));
+    }
     period.reset();
   }
 
@@ -392,6 +414,56 @@ Eigen::MatrixXd local_cov(const Reduced& r, const Eigen::VectorXd& w, std::size_
   return nb / (nb - 1.0) * r.Ainv * M * r.Ainv;
 }
 
+void compress(Window& w) {
+  const int nl = w.trend + 3, cols = w.cols();
+  w.n_blocks = w.blocks.size();
+  // w = W z: the measured column minus the lever-arm terms; the locals c = A⁻¹ G_l w; the block
+  // scores G_b,l (w − [c; 0]) = G_b,l U z, U = W − [A⁻¹ G_l W; 0]; on the bias rows R of A⁻¹
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(cols, 5);
+  for (int i = 0; i < 4; ++i) W(nl + i, i) = -1.0;
+  W(cols - 1, 4) = 1.0;
+  for (int k = 0; k < 2; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    w.bias_scores[kk].reset();
+    const Eigen::MatrixXd G = w.full(k);
+    const auto Ainv = inverse_spd(G.topLeftCorner(nl, nl));
+    if (!Ainv) continue;
+    Eigen::MatrixXd U = W;
+    U.topRows(nl) -= *Ainv * (G.topRows(nl) * W);
+    const Eigen::MatrixXd R = Ainv->middleRows(w.trend + 1, 2);
+    BiasScores& s = w.bias_scores[kk].emplace();
+    for (const auto& block : w.blocks) {
+      const Eigen::MatrixXd Gb = block[kk].selfadjointView<Eigen::Lower>();
+      const Eigen::Matrix<double, 2, 5> B = R * (Gb.topRows(nl) * U);
+      s.q[0] += B.row(0).transpose() * B.row(0);
+      s.q[1] += B.row(0).transpose() * B.row(1);
+      s.q[2] += B.row(1).transpose() * B.row(1);
+    }
+  }
+  w.cov_up.reset();
+  const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
+  if (up.ok)
+    w.cov_up = local_cov(up, Eigen::Vector3d::UnitZ(), w.blocks_up.size(), [&](std::size_t b) { return w.blocks_up[b]; });
+  w.blocks = {};
+  w.blocks_up = {};
+  w.gram[2].resize(0, 0);  // periods use E and N only
+  w.x.resize(0);
+}
+
+/// The bias block of the period's local covariance at `lever` (local_cov of the blocks, from BiasScores).
+Eigen::Matrix2d bias_cov(const Reduced& r, const BiasScores& s, std::size_t blocks, const Eigen::Vector4d& lever,
+                         int trend) {
+  if (blocks < 3) return (r.s2 * r.Ainv).block<2, 2>(trend + 1, trend + 1);
+  Eigen::Matrix<double, 5, 1> z;
+  z << lever, 1.0;
+  Eigen::Matrix2d M;
+  M(0, 0) = z.dot(s.q[0] * z);
+  M(0, 1) = M(1, 0) = z.dot(s.q[1] * z);
+  M(1, 1) = z.dot(s.q[2] * z);
+  const double nb = static_cast<double>(blocks);
+  return nb / (nb - 1.0) * M;
+}
+
 PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, const FitOptions& o, bool vertical) {
   PeriodFit p;
   p.index = index;
@@ -416,9 +488,8 @@ PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, c
     a.trend[0] += w.v0[k];
     a.bias = r.c.segment<2>(w.trend + 1);
     const auto kk = static_cast<std::size_t>(k);
-    a.bias_cov = local_cov(r, wv, w.blocks.size(), [&](std::size_t b) -> const Eigen::MatrixXd& {
-                   return w.blocks[b][kk];
-                 }).block<2, 2>(w.trend + 1, w.trend + 1);
+    if (!w.bias_scores[kk]) return p;  // (not reached: A as in r, which was invertible)
+    a.bias_cov = bias_cov(r, *w.bias_scores[kk], w.n_blocks, lever, w.trend);
     a.rms = std::sqrt(std::max(0.0, r.q) / static_cast<double>(w.n));
     const Eigen::Matrix2d I = a.bias_cov.inverse();
     info += I;
@@ -430,9 +501,7 @@ PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, c
   p.has_vertical = vertical && up.ok;
   if (p.has_vertical) {
     p.slope_up = up.c[1] / kTauS;
-    p.var_slope_up = local_cov(up, Eigen::Vector3d::UnitZ(), w.blocks_up.size(),
-                               [&](std::size_t b) { return w.blocks_up[b]; })(1, 1) /
-                     (kTauS * kTauS);
+    p.var_slope_up = (*w.cov_up)(1, 1) / (kTauS * kTauS);  // compress() found the same fit ok
   }
   p.fitted = true;
   return p;

@@ -219,7 +219,9 @@ std::vector<CalibrationRow> fit_table(const FitResult& r, const models::ImuParam
                                       const std::optional<CalibrationTruth>& truth = std::nullopt);
 
 /// Streaming fit: push every epoch (the first one only starts the integration), then solve.
-/// Memory: a few small normal-equation matrices per period and stage, and the last margin of samples.
+/// Memory: a few small normal-equation matrices per period and stage (a period's per-turn blocks of
+/// the sandwich covariance are reduced to fixed-size sums when it closes), the per-turn blocks of
+/// the open period, and the last margin of samples.
 class PaperFit {
  public:
   explicit PaperFit(const FitOptions& options);
