@@ -328,18 +328,36 @@ CsvWriter::CsvWriter(std::string path, const std::vector<std::string>& columns)
     : path_(std::move(path)), buffer_(kBufferBytes), num_columns_(columns.size()), columns_(columns) {
   file_ = std::fopen(path_.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
-  std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
+  std::setvbuf(file_, nullptr, _IONBF, 0);  // the rows are gathered in buffer_ and written from there
   std::string header;
   for (const auto& c : columns) {
     if (!header.empty()) header += ',';
     header += c;
   }
   header += '\n';
-  std::fwrite(header.data(), 1, header.size(), file_);
+  append(header.data(), header.size());
 }
 
 CsvWriter::~CsvWriter() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (file_ == nullptr) return;
+  flush_buffer();
+  std::fclose(file_);
+}
+
+void CsvWriter::flush_buffer() {
+  if (used_ == 0) return;
+  if (std::fwrite(buffer_.data(), 1, used_, file_) != used_ && write_errno_ == 0) write_errno_ = errno != 0 ? errno : EIO;
+  used_ = 0;
+}
+
+void CsvWriter::append(const char* data, std::size_t n) {
+  if (n > buffer_.size() - used_) flush_buffer();
+  if (n > buffer_.size()) {
+    if (std::fwrite(data, 1, n, file_) != n && write_errno_ == 0) write_errno_ = errno != 0 ? errno : EIO;
+    return;
+  }
+  std::memcpy(buffer_.data() + used_, data, n);
+  used_ += n;
 }
 
 void CsvWriter::check_size(std::size_t n) const {
@@ -360,19 +378,17 @@ void CsvWriter::write_row(std::span<const double> values) {
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!std::isfinite(values[i]))
       refuse(i, values[i], i == 0 ? "" : " (" + columns_[0] + " = " + format_double(values[0]) + ")");
-  char line[32 * 64];
-  char* p = line;
-  char* const end = line + sizeof line;
+  // formatted in place in buffer_: at most kMaxNumberChars per value with its separator
+  constexpr std::size_t kMaxNumberChars = 32;
   for (std::size_t i = 0; i < values.size(); ++i) {
-    if (end - p < 32) {  // very wide rows: flush the piece
-      std::fwrite(line, 1, static_cast<std::size_t>(p - line), file_);
-      p = line;
-    }
+    if (buffer_.size() - used_ < kMaxNumberChars + 1) flush_buffer();
+    char* p = buffer_.data() + used_;
     if (i > 0) *p++ = ',';
-    p = std::to_chars(p, end, values[i]).ptr;
+    p = std::to_chars(p, buffer_.data() + buffer_.size(), values[i]).ptr;
+    used_ = static_cast<std::size_t>(p - buffer_.data());
   }
-  *p++ = '\n';
-  std::fwrite(line, 1, static_cast<std::size_t>(p - line), file_);
+  if (used_ == buffer_.size()) flush_buffer();  // (only a row of no values: else the check left room)
+  buffer_[used_++] = '\n';
   ++rows_;
 }
 
@@ -402,16 +418,18 @@ void CsvWriter::write_cells(std::span<const CsvCell> cells) {
     }
   }
   line += '\n';
-  std::fwrite(line.data(), 1, line.size(), file_);
+  append(line.data(), line.size());
   ++rows_;
 }
 
 void CsvWriter::close() {
   if (file_ == nullptr) return;
-  const bool write_failed = std::ferror(file_) != 0;
+  flush_buffer();
+  const bool write_failed = write_errno_ != 0 || std::ferror(file_) != 0;
   const bool close_failed = std::fclose(file_) != 0;
+  const int error = write_errno_ != 0 ? write_errno_ : errno;
   file_ = nullptr;
-  if (write_failed || close_failed) throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+  if (write_failed || close_failed) throw std::runtime_error(path_ + ": write failed: " + std::strerror(error));
 }
 
 }  // namespace rins::tools

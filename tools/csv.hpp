@@ -222,7 +222,8 @@ struct CsvCell {
   CsvCell(const std::string& t) : kind(Kind::Text), text(t) {}  // NOLINT
 };
 
-/// Buffered CSV writer of numbers in shortest round-trip form. It never writes a non-finite
+/// Buffered CSV writer of numbers in shortest round-trip form (std::to_chars straight into a 1 MiB
+/// buffer, written to the file whenever it fills: no allocation per row). It never writes a non-finite
 /// number (issue 13: no silent garbage): write_row and write_cells throw NumericalError naming
 /// the file, the column and the row (by its first cell: the time, mostly) instead.
 class CsvWriter {
@@ -250,10 +251,14 @@ class CsvWriter {
  private:
   [[noreturn]] void refuse(std::size_t column, double value, const std::string& row_label) const;
   void check_size(std::size_t n) const;
+  void append(const char* data, std::size_t n);
+  void flush_buffer();  // writes buffer_[0, used_) to the file; a failure is kept for close()
 
   std::string path_;
-  std::FILE* file_ = nullptr;
+  std::FILE* file_ = nullptr;  // unbuffered: every write is a whole buffer_
   std::vector<char> buffer_;
+  std::size_t used_ = 0;
+  int write_errno_ = 0;  // of the first failed write
   std::size_t num_columns_ = 0;
   std::vector<std::string> columns_;
   std::size_t rows_ = 0;

@@ -1,5 +1,6 @@
 # tests/tools: log I/O unit tests and command-line tests of the `rins` binary.
 rins_add_test(test_log_io test_log_io.cpp)
+rins_add_test(test_csv_writer test_csv_writer.cpp)
 rins_add_test(test_input_limits test_input_limits.cpp)
 rins_add_test(test_log_formats test_log_formats.cpp)
 # --log-format and rins convert on the command line: round trip, bad input of every format (exit 2)
