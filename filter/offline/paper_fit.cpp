@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -167,6 +168,7 @@ struct Window {
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
   Increment sum;
   std::array<Eigen::MatrixXd, 3> gram;  // E, N; U for stages only
+  std::array<Eigen::VectorXd, 3> packed;  // closed (pack): gram's lower triangles
   Eigen::Matrix3d gram_up = Eigen::Matrix3d::Zero();   // [1, τ, free vertical velocity error]
   std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // open period: the Gram matrices per full Z turn
   std::vector<Eigen::Matrix3d> blocks_up;
@@ -174,7 +176,7 @@ struct Window {
   // closed period (compress): the blocks reduced to what the sandwich covariances need, so that
   // a period keeps a fixed amount of data however many turns it had
   std::size_t n_blocks = 0;
-  std::array<std::optional<BiasScores>, 2> bias_scores;  // E, N
+  std::shared_ptr<const std::array<std::optional<BiasScores>, 2>> bias_scores;  // E, N (on the heap: not in stages)
   std::optional<Eigen::Matrix2d> cov_up;                 // of the vertical fit's locals (1, τ)
 
   int cols() const { return stage ? kStageCols : trend + 8; }  // τ^0..τ^P, Jx, Jy, L0..L3, v
@@ -230,7 +232,30 @@ struct Window {
     gram_up.selfadjointView<Eigen::Lower>().rankUpdate(u);
     if (!stage) blocks_up[block].selfadjointView<Eigen::Lower>().rankUpdate(u);
   }
-  Eigen::MatrixXd full(int k) const { return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>(); }
+  /// A closed window: the Gram matrices kept as their lower triangles (column by column), the
+  /// scratch row freed.
+  void pack() {
+    for (std::size_t k = 0; k < gram.size(); ++k) {
+      const Eigen::MatrixXd& g = gram[k];
+      const Eigen::Index m = g.rows();
+      packed[k].resize(m * (m + 1) / 2);
+      Eigen::Index i = 0;
+      for (Eigen::Index c = 0; c < m; ++c)
+        for (Eigen::Index r = c; r < m; ++r) packed[k][i++] = g(r, c);
+      gram[k].resize(0, 0);
+    }
+    x.resize(0);
+  }
+  Eigen::MatrixXd full(int k) const {
+    const auto kk = static_cast<std::size_t>(k);
+    if (packed[kk].size() == 0) return gram[kk].selfadjointView<Eigen::Lower>();
+    const int m = cols();
+    Eigen::MatrixXd g(m, m);
+    Eigen::Index i = 0;
+    for (Eigen::Index c = 0; c < m; ++c)
+      for (Eigen::Index r = c; r < m; ++r) g(r, c) = g(c, r) = packed[kk][i++];
+    return g;
+  }
 };
 
 /// A period that closed: its per-turn blocks reduced to BiasScores and the vertical covariance
@@ -250,7 +275,7 @@ struct PaperFit::Impl {
   Eigen::Matrix3d C_prev;
   std::deque<Step> ring;  // the last flip_margin_s of steps, the oldest one a window start
   std::optional<Window> period, stage;
-  std::vector<Window> periods, stages;
+  std::deque<Window> periods, stages;  // (a deque: no copies of the store as it grows, no spare capacity)
 
   Eigen::Matrix3d C_s_n(double theta_x, double theta_z) const { return C_b_n * rotation::C_s_to_b(theta_x, theta_z); }
 
@@ -319,6 +344,7 @@ struct PaperFit::Impl {
         if (moving) stage->last_move = in.t;
         if (!moving && in.t >= stage->last_move + opt.flip_margin_s) {
           stages.push_back(std::move(*stage));
+          stages.back().pack();
           stage.reset();
         }
       } else if (moving) {
@@ -422,16 +448,16 @@ void compress(Window& w) {
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(cols, 5);
   for (int i = 0; i < 4; ++i) W(nl + i, i) = -1.0;
   W(cols - 1, 4) = 1.0;
+  std::array<std::optional<BiasScores>, 2> scores;
   for (int k = 0; k < 2; ++k) {
     const auto kk = static_cast<std::size_t>(k);
-    w.bias_scores[kk].reset();
     const Eigen::MatrixXd G = w.full(k);
     const auto Ainv = inverse_spd(G.topLeftCorner(nl, nl));
     if (!Ainv) continue;
     Eigen::MatrixXd U = W;
     U.topRows(nl) -= *Ainv * (G.topRows(nl) * W);
     const Eigen::MatrixXd R = Ainv->middleRows(w.trend + 1, 2);
-    BiasScores& s = w.bias_scores[kk].emplace();
+    BiasScores& s = scores[kk].emplace();
     for (const auto& block : w.blocks) {
       const Eigen::MatrixXd Gb = block[kk].selfadjointView<Eigen::Lower>();
       const Eigen::Matrix<double, 2, 5> B = R * (Gb.topRows(nl) * U);
@@ -440,6 +466,7 @@ void compress(Window& w) {
       s.q[2] += B.row(1).transpose() * B.row(1);
     }
   }
+  w.bias_scores = std::make_shared<const std::array<std::optional<BiasScores>, 2>>(scores);
   w.cov_up.reset();
   const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
   if (up.ok)
@@ -447,7 +474,7 @@ void compress(Window& w) {
   w.blocks = {};
   w.blocks_up = {};
   w.gram[2].resize(0, 0);  // periods use E and N only
-  w.x.resize(0);
+  w.pack();
 }
 
 /// The bias block of the period's local covariance at `lever` (local_cov of the blocks, from BiasScores).
@@ -488,8 +515,8 @@ PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, c
     a.trend[0] += w.v0[k];
     a.bias = r.c.segment<2>(w.trend + 1);
     const auto kk = static_cast<std::size_t>(k);
-    if (!w.bias_scores[kk]) return p;  // (not reached: A as in r, which was invertible)
-    a.bias_cov = bias_cov(r, *w.bias_scores[kk], w.n_blocks, lever, w.trend);
+    if (!w.bias_scores || !(*w.bias_scores)[kk]) return p;  // (not reached: A as in r, which was invertible)
+    a.bias_cov = bias_cov(r, *(*w.bias_scores)[kk], w.n_blocks, lever, w.trend);
     a.rms = std::sqrt(std::max(0.0, r.q) / static_cast<double>(w.n));
     const Eigen::Matrix2d I = a.bias_cov.inverse();
     info += I;
@@ -593,7 +620,7 @@ double scatter_inflation(const std::vector<Eigen::Vector4d>& pieces, const Eigen
 /// The lever arms from all stages: one least squares over the E, N and U stage equations, each
 /// axis weighted by the inverse of its residual variance (the U channel, free of the attitude
 /// errors, is quieter than the horizontal ones), re-weighted `kWeightPasses` times.
-void fit_stages(const std::vector<Window>& windows, const std::vector<PeriodFit>& periods, bool vertical,
+void fit_stages(const std::deque<Window>& windows, const std::vector<PeriodFit>& periods, bool vertical,
                 FitResult& out) {
   constexpr int kWeightPasses = 2;
   out.stages.clear();
@@ -797,15 +824,21 @@ void fit_dbeta(FitResult& out, const FitOptions& o) {
 }  // namespace
 
 FitResult PaperFit::solve() const {
-  Impl work = *impl_;
-  work.close_period();  // an unfinished stage (no rest after the turn yet) is left out
+  const Impl& work = *impl_;
+  // the open period closed in a copy (the closed ones are not copied: memory stays that of the
+  // store); an unfinished stage (no rest after the turn yet) is left out
+  std::optional<Window> open = work.period;
+  if (open) compress(*open);
+  std::vector<const Window*> periods;
+  for (const Window& w : work.periods) periods.push_back(&w);
+  if (open) periods.push_back(&*open);
   const FitOptions& o = opt_;
   FitResult out;
   Eigen::Vector4d lever = Eigen::Vector4d::Zero();
   for (int it = 0;; ++it) {
     out.periods.clear();
-    for (std::size_t i = 0; i < work.periods.size(); ++i)
-      out.periods.push_back(fit_period(work.periods[i], static_cast<int>(i), lever, o, work.vertical));
+    for (std::size_t i = 0; i < periods.size(); ++i)
+      out.periods.push_back(fit_period(*periods[i], static_cast<int>(i), lever, o, work.vertical));
     if (it == o.iterations) break;
     fit_stages(work.stages, out.periods, work.vertical, out);
     if (out.lever_valid) lever = out.lever;
