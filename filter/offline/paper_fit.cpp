@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Cholesky>
 
@@ -707,7 +708,9 @@ template <class Get>  // Get(period) -> {value, variance} per component
 Steps steps(const std::vector<PeriodFit>& ps, bool down_only, int ncomp, Get get, bool at_up_too = false) {
   Steps out;
   out.at.resize(ps.size());
-  std::vector<Eigen::VectorXd> lambda;  // each step as a combination of the period values
+  // each step as a combination of the period values: its non-zero coefficients (at most three),
+  // by increasing period (dense, the store would grow as the square of the periods)
+  std::vector<std::vector<std::pair<Eigen::Index, double>>> lambda;
   std::vector<Eigen::Vector2d> value, var;
   for (std::size_t p = 0; p < ps.size(); ++p) {
     const bool down = ps[p].z_down;
@@ -720,14 +723,16 @@ Steps steps(const std::vector<PeriodFit>& ps, bool down_only, int ncomp, Get get
       for (const auto& [q, f] : w) l[static_cast<Eigen::Index>(q)] += down ? f : -f;
     }
     Eigen::Vector2d v = Eigen::Vector2d::Zero(), s2 = v;
+    std::vector<std::pair<Eigen::Index, double>> nonzero;
     for (std::size_t q = 0; q < ps.size(); ++q) {
       const double c = l[static_cast<Eigen::Index>(q)];
       if (c == 0.0) continue;
       v += c * get(ps[q]).first;
       s2 += c * c * get(ps[q]).second;
+      nonzero.emplace_back(static_cast<Eigen::Index>(q), c);
     }
     out.at[p] = v;
-    lambda.push_back(l);
+    lambda.push_back(std::move(nonzero));
     value.push_back(v);
     var.push_back(s2);
   }
@@ -742,7 +747,7 @@ Steps steps(const std::vector<PeriodFit>& ps, bool down_only, int ncomp, Get get
     for (int i = 0; i < n; ++i) {
       const double w = 1.0 / var[static_cast<std::size_t>(i)][c] / sw;
       out.mean[c] += w * value[static_cast<std::size_t>(i)][c];
-      l += w * lambda[static_cast<std::size_t>(i)];
+      for (const auto& [q, x] : lambda[static_cast<std::size_t>(i)]) l[q] += w * x;  // (the zeros add nothing)
     }
     for (int i = 0; i < n; ++i)
       chi2 += std::pow(value[static_cast<std::size_t>(i)][c] - out.mean[c], 2) / var[static_cast<std::size_t>(i)][c];
