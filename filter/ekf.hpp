@@ -1,6 +1,6 @@
 #pragma once
 // EKF machinery, fixed-size and allocation-free: structured covariance propagation, the update
-// in Joseph form with an LDLT solve for a selector H, chi-square gating, covariance health checks.
+// in Joseph form with a fixed-size LDLᵀ solve for a selector H, chi-square gating, covariance health checks.
 
 #include <cmath>
 
@@ -44,36 +44,91 @@ struct UpdateOutcome {
   double log_det_S = 0.0;   ///< log det S, for the innovation likelihood
 };
 
+/// LDLᵀ of a small symmetric matrix without pivoting (S = L D Lᵀ, L unit lower triangular), fixed
+/// size: for the innovation covariance of an update. ok() is false unless every pivot d_k is finite
+/// and > 0, i.e. unless S is positive definite to working precision.
+template <int M>
+class SmallLdlt {
+ public:
+  explicit SmallLdlt(const Eigen::Matrix<double, M, M>& S) {
+    L_.setIdentity();
+    for (int j = 0; j < M; ++j) {
+      double d = S(j, j);
+      for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k) * d_[k];
+      d_[j] = d;
+      if (!(d > 0.0) || !std::isfinite(d)) return;
+      for (int i = j + 1; i < M; ++i) {
+        double v = S(i, j);
+        for (int k = 0; k < j; ++k) v -= L_(i, k) * L_(j, k) * d_[k];
+        L_(i, j) = v / d;
+      }
+    }
+    ok_ = true;
+  }
+  bool ok() const { return ok_; }
+  /// log det S = Σ log d_k
+  double log_det() const { return d_.array().log().sum(); }
+  /// S⁻¹ b
+  Eigen::Matrix<double, M, 1> solve(const Eigen::Matrix<double, M, 1>& b) const {
+    Eigen::Matrix<double, M, 1> x = b;
+    for (int i = 1; i < M; ++i)
+      for (int k = 0; k < i; ++k) x[i] -= L_(i, k) * x[k];
+    for (int i = 0; i < M; ++i) x[i] /= d_[i];
+    for (int i = M - 2; i >= 0; --i)
+      for (int k = i + 1; k < M; ++k) x[i] -= L_(k, i) * x[k];
+    return x;
+  }
+  /// S⁻¹, exactly symmetric
+  Eigen::Matrix<double, M, M> inverse() const {
+    Eigen::Matrix<double, M, M> X;
+    for (int j = 0; j < M; ++j) X.col(j) = solve(Eigen::Matrix<double, M, 1>::Unit(j));
+    return 0.5 * (X + X.transpose());
+  }
+
+ private:
+  Eigen::Matrix<double, M, M> L_;
+  Eigen::Matrix<double, M, 1> d_ = Eigen::Matrix<double, M, 1>::Zero();
+  bool ok_ = false;
+};
+
 /// Measurement update z = H x + noise(R) for H = [0 … I … 0] selecting the M states at `idx`
 /// (ZUPT, velocity and position fixes), with residual r = z − H x̂ (x̂ = 0 in an error-state
 /// filter between resets). Gate: reject when NIS > gate (gate <= 0 disables); P and dx are then
-/// untouched. Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ, K = P Hᵀ S⁻¹ from an LDLT of S,
-/// without forming H: A = (I − KH) P = P − K (P Hᵀ)ᵀ, then P = A + (K R − A Hᵀ) Kᵀ, both as
-/// column-wise fixed-size products (2·M·N² multiply-adds), and P made exactly symmetric.
+/// untouched; also rejected (P and dx untouched) when S = H P Hᵀ + R is not positive definite
+/// (SmallLdlt) or the NIS is not finite. Joseph form P = (I − KH) P (I − KH)ᵀ + K R Kᵀ with
+/// K = P Hᵀ S⁻¹, without forming H: A = (I − KH) P = P − K (P Hᵀ)ᵀ and P = A + (K R − A Hᵀ) Kᵀ,
+/// i.e. entry by entry P(i, j) = P(i, j) − K_i·(PHᵀ)_j + W_i·K_j with W = K R − A Hᵀ, evaluated on
+/// the lower triangle (i ≥ j) and mirrored, so P is exactly symmetric.
 template <int M, int N>
 UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matrix<double, N, 1>& dx, int idx,
                                      const Eigen::Matrix<double, M, 1>& r, const Eigen::Matrix<double, M, M>& R,
                                      double gate) {
+  using NM = Eigen::Matrix<double, N, M>;
   UpdateOutcome out;
-  const Eigen::Matrix<double, N, M> PHt = P.template middleCols<M>(idx);
-  const Eigen::Matrix<double, M, M> S = PHt.template middleRows<M>(idx) + R;
-  const Eigen::LDLT<Eigen::Matrix<double, M, M>> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return out;
+  const NM PHt = P.template middleCols<M>(idx);
+  const Eigen::Matrix<double, M, M> Pss = PHt.template middleRows<M>(idx);  // H P Hᵀ
+  const SmallLdlt<M> ldlt(Pss + R);
+  if (!ldlt.ok()) return out;
   out.nis = r.dot(ldlt.solve(r));
-  out.log_det_S = ldlt.vectorD().array().log().sum();
+  out.log_det_S = ldlt.log_det();
   if (!std::isfinite(out.nis) || (gate > 0.0 && out.nis > gate)) return out;
-  const Eigen::Matrix<double, N, M> K = ldlt.solve(PHt.transpose()).transpose();
-  dx.noalias() += K * r;
+  const Eigen::Matrix<double, M, M> S_inv = ldlt.inverse();
+  const NM K = PHt.lazyProduct(S_inv);
+  dx.noalias() += K.lazyProduct(r);
   // The Joseph form itself, not an expansion of it that assumes the optimal gain: with a ZUPT σ far
   // below the prior's (R ≪ H P Hᵀ), P − K S Kᵀ-type forms lose the posterior to cancellation and
   // to the rounding of K, which the Joseph form is insensitive to at first order.
-  // A = (I − KH) P = P − K (PHt)ᵀ;  P = A (I − KH)ᵀ + K R Kᵀ = A + (K R − A Hᵀ) Kᵀ. Column by
-  // column as fixed-size products (no general matrix-product path at these sizes).
-  for (int j = 0; j < N; ++j) P.col(j).noalias() -= K.lazyProduct(PHt.row(j).transpose());
-  const Eigen::Matrix<double, N, M> W = K.lazyProduct(R) - P.template middleCols<M>(idx);
-  for (int j = 0; j < N; ++j) P.col(j).noalias() += W.lazyProduct(K.row(j).transpose());
-  for (int j = 1; j < N; ++j)
-    for (int i = 0; i < j; ++i) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
+  // A Hᵀ = (I − KH) P Hᵀ = PHt − K (H P Hᵀ);  W = K R − A Hᵀ.
+  const NM W = K.lazyProduct(R) - (PHt - K.lazyProduct(Pss));
+  // Column j, as a fixed-size vector: rows i >= j are P⁺(i, j) and are stored there and at (j, i);
+  // rows i < j are not stored, and they were overwritten by the mirror of earlier columns (they
+  // are not read again: column j reads rows >= j only of its own old values).
+  for (int j = 0; j < N; ++j) {
+    Eigen::Matrix<double, N, 1> c = P.col(j);
+    for (int m = 0; m < M; ++m) c -= K.col(m) * PHt(j, m);
+    for (int m = 0; m < M; ++m) c += W.col(m) * K(j, m);
+    for (int i = j; i < N; ++i) P(i, j) = P(j, i) = c[i];
+  }
   out.accepted = true;
   return out;
 }
