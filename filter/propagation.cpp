@@ -1,5 +1,7 @@
 #include "filter/propagation.hpp"
 
+#include <type_traits>
+
 #include "filter/ekf.hpp"
 
 namespace rins::filter {
@@ -31,35 +33,58 @@ void ErrorStepT<L>::propagate(Vector& x) const {
   x.template head<L::kNav>() = top;
 }
 
+namespace {
+// The fixed-size products of build(), as sums of whole fixed-size columns (the form of
+// propagate_structured in ekf.hpp: at these sizes Eigen's lazy products of blocks go entry by entry).
+// out.col(j) += Σ_k x.col(k) y(k, j)
+template <class Out, class X, class Y>
+void add_product(Out&& out, const X& x, const Y& y) {
+  using Column = Eigen::Matrix<double, X::RowsAtCompileTime, 1>;
+  static_assert(int(X::ColsAtCompileTime) == int(Y::RowsAtCompileTime) && int(Y::ColsAtCompileTime) == int(std::remove_cvref_t<Out>::ColsAtCompileTime));
+  for (int j = 0; j < Y::ColsAtCompileTime; ++j) {
+    Column c = out.col(j);
+    for (int k = 0; k < X::ColsAtCompileTime; ++k) c += x.col(k) * y(k, j);
+    out.col(j) = c;
+  }
+}
+// out.col(j) += Σ_k x.col(k) y(j, k), i.e. out += x yᵀ
+template <class Out, class X, class Y>
+void add_product_transposed(Out&& out, const X& x, const Y& y) {
+  using Column = Eigen::Matrix<double, X::RowsAtCompileTime, 1>;
+  static_assert(int(X::ColsAtCompileTime) == int(Y::ColsAtCompileTime) && int(Y::RowsAtCompileTime) == int(std::remove_cvref_t<Out>::ColsAtCompileTime));
+  for (int j = 0; j < Y::RowsAtCompileTime; ++j) {
+    Column c = out.col(j);
+    for (int k = 0; k < X::ColsAtCompileTime; ++k) c += x.col(k) * y(j, k);
+    out.col(j) = c;
+  }
+}
+}  // namespace
+
 template <class L>
 void ErrorStepBuilderT<L>::build(const models::earth::Local& e, const Eigen::Vector3d& v_n, double t, ErrorStepT<L>& s,
                                  double k1, double k2) {
   constexpr int Nn = L::kNav, Nc = L::kCal;
+  // the attitude and velocity rows are rows 0..5 (common_head), used as one 6-row block below
+  static_assert(L::att.idx == 0 && L::vel.idx == 3);
   NavRowsT<L> A;
   assemble(slow_blocks(e, v_n, k1, k2), rot_, elapsed_, A);  // A = ∫ F dt over the step
   // The structure of A used below: its calibration rows are zero, and on the calibration columns
   // only the attitude rows (rot_.cal's top: gyro-side states) and the velocity rows (its bottom:
   // accelerometer-side states) are not (error_model.hpp, assemble); the position rows are zero there.
   const auto A_nn = A.template leftCols<Nn>();
-  const auto G = A.template block<3, Nc>(L::att.idx, Nn);  // the attitude rows on the calibration columns
-  const auto V = A.template block<3, Nc>(L::vel.idx, Nn);  // the velocity rows on the calibration columns
+  const auto GV = A.template block<6, Nc>(0, Nn);  // the attitude and velocity rows on the calibration columns
   // Φ = I + A + A²/2 with (A²)_top = A_nn A_top = [A_nn A_nn, A_nn,att G + A_nn,vel V]
-  s.Phi_top = A;
-  s.Phi_top.template leftCols<Nn>().noalias() += 0.5 * A_nn.lazyProduct(A_nn);
-  s.Phi_top.template rightCols<Nc>().noalias() +=
-      0.5 * (A_nn.template middleCols<3>(L::att.idx).lazyProduct(G) + A_nn.template middleCols<3>(L::vel.idx).lazyProduct(V));
+  Eigen::Matrix<double, Nn, L::kSize> A2 = Eigen::Matrix<double, Nn, L::kSize>::Zero();
+  add_product(A2.template leftCols<Nn>(), A_nn, A_nn);
+  add_product(A2.template rightCols<Nc>(), A_nn.template leftCols<6>(), GV);
+  s.Phi_top = A + 0.5 * A2;
   s.Phi_top.template leftCols<Nn>().diagonal().array() += 1.0;
   s.q = q_c_ * elapsed_;
   s.AQ_top = A * s.q.asDiagonal();
   // A diag(q) Aᵀ = A_nn diag(q_n) A_nnᵀ + [G; V; 0] diag(q_c) [G; V; 0]ᵀ
-  const auto AQ_nn = s.AQ_top.template leftCols<Nn>();
-  const auto GQ = s.AQ_top.template block<3, Nc>(L::att.idx, Nn);
-  const auto VQ = s.AQ_top.template block<3, Nc>(L::vel.idx, Nn);
-  s.AQA.noalias() = AQ_nn.lazyProduct(A_nn.transpose());
-  blk<L::att, L::att>(s.AQA).noalias() += GQ.lazyProduct(G.transpose());
-  blk<L::att, L::vel>(s.AQA).noalias() += GQ.lazyProduct(V.transpose());
-  blk<L::vel, L::att>(s.AQA).noalias() += VQ.lazyProduct(G.transpose());
-  blk<L::vel, L::vel>(s.AQA).noalias() += VQ.lazyProduct(V.transpose());
+  s.AQA.setZero();
+  add_product_transposed(s.AQA, s.AQ_top.template leftCols<Nn>(), A_nn);
+  add_product_transposed(s.AQA.template topLeftCorner<6, 6>(), s.AQ_top.template block<6, Nc>(0, Nn), GV);
   s.t = t;
   s.dt = elapsed_;
   rot_.set_zero();
