@@ -9,13 +9,26 @@
 
 namespace rins::filter {
 
+namespace detail {
+/// Calls f.template operator()<J0, W>() for the column blocks [J0, J0 + W) of an N-column matrix,
+/// J0 = 0, B, 2B, … and W = min(B, N − J0): the lower-triangle kernels below use the fixed-size
+/// tail of rows J0..N−1 of each block's columns.
+template <int N, int B, int J0 = 0, class F>
+void for_column_blocks(F&& f) {
+  if constexpr (J0 < N) {
+    f.template operator()<J0, (N - J0 < B ? N - J0 : B)>();
+    for_column_blocks<N, B, J0 + B>(f);
+  }
+}
+}  // namespace detail
+
 /// Propagate P over one step whose transition is Φ = [[Φ_nn, Φ_nc], [0, I]], the navigation
 /// states first (rows 0..Nn−1) and constant (or random-walk) states after them. `Phi_top` is the
 /// first Nn rows of Φ (Nn × N). The calibration block of P is left as it is (Φ is the identity
 /// there); the rows of Φ P that change are computed column by column as fixed-size sums (no
 /// general matrix-product machinery: at these sizes its packing costs more than the arithmetic),
-/// and Φ_top P Φ_topᵀ from them. Cost Nn·N² + Nn²·N multiply-adds instead of O(N³); P stays
-/// exactly symmetric if it was. The caller adds the process noise.
+/// and the lower triangle of Φ_top P Φ_topᵀ from them, mirrored. Cost Nn·N² + ~Nn²·N/2
+/// multiply-adds instead of O(N³); P stays exactly symmetric if it was. The caller adds the process noise.
 template <int Nn, int N>
 void propagate_structured(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<double, Nn, N>& Phi_top,
                           Eigen::Matrix<double, Nn, N>& scratch) {
@@ -26,14 +39,16 @@ void propagate_structured(Eigen::Matrix<double, N, N>& P, const Eigen::Matrix<do
     for (int k = 1; k < N; ++k) c += Phi_top.col(k) * P(k, j);
     scratch.col(j) = c;
   }
-  // nn = scratch Φ_topᵀ, column j = Σ_k scratch.col(k) Φ_top(j, k)
-  Eigen::Matrix<double, Nn, Nn> nn;
-  for (int j = 0; j < Nn; ++j) {
-    NavColumn c = scratch.col(0) * Phi_top(j, 0);
-    for (int k = 1; k < N; ++k) c += scratch.col(k) * Phi_top(j, k);
-    nn.col(j) = c;
-  }
-  P.template topLeftCorner<Nn, Nn>() = 0.5 * (nn + nn.transpose());
+  // nn = scratch Φ_topᵀ (symmetric), column j = Σ_k scratch.col(k) Φ_top(j, k) on rows i >= j,
+  // stored at (i, j) and (j, i)
+  detail::for_column_blocks<Nn, 4>([&]<int J0, int Width>() {
+    constexpr int R = Nn - J0;
+    for (int j = J0; j < J0 + Width; ++j) {
+      Eigen::Matrix<double, R, 1> c = scratch.col(0).template tail<R>() * Phi_top(j, 0);
+      for (int k = 1; k < N; ++k) c += scratch.col(k).template tail<R>() * Phi_top(j, k);
+      for (int i = j; i < Nn; ++i) P(i, j) = P(j, i) = c[i - J0];
+    }
+  });
   P.template topRightCorner<Nn, N - Nn>() = scratch.template rightCols<N - Nn>();
   P.template bottomLeftCorner<N - Nn, Nn>() = scratch.template rightCols<N - Nn>().transpose();
 }
@@ -120,15 +135,19 @@ UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matr
   // to the rounding of K, which the Joseph form is insensitive to at first order.
   // A Hᵀ = (I − KH) P Hᵀ = PHt − K (H P Hᵀ);  W = K R − A Hᵀ.
   const NM W = K.lazyProduct(R) - (PHt - K.lazyProduct(Pss));
-  // Column j, as a fixed-size vector: rows i >= j are P⁺(i, j) and are stored there and at (j, i);
-  // rows i < j are not stored, and they were overwritten by the mirror of earlier columns (they
-  // are not read again: column j reads rows >= j only of its own old values).
-  for (int j = 0; j < N; ++j) {
-    Eigen::Matrix<double, N, 1> c = P.col(j);
-    for (int m = 0; m < M; ++m) c -= K.col(m) * PHt(j, m);
-    for (int m = 0; m < M; ++m) c += W.col(m) * K(j, m);
-    for (int i = j; i < N; ++i) P(i, j) = P(j, i) = c[i];
-  }
+  // Column j, by blocks of columns as fixed-size vectors over the rows from the block's first column
+  // on: rows i >= j are P⁺(i, j), stored there and at (j, i); the rows above j within the block are
+  // not stored (they were overwritten by the mirror of the block's earlier columns; rows >= j of
+  // column j are still the prior's).
+  detail::for_column_blocks<N, 4>([&]<int J0, int Width>() {
+    constexpr int R = N - J0;  // rows J0..N−1 of the block's columns
+    for (int j = J0; j < J0 + Width; ++j) {
+      Eigen::Matrix<double, R, 1> c = P.col(j).template tail<R>();
+      for (int m = 0; m < M; ++m) c -= K.col(m).template tail<R>() * PHt(j, m);
+      for (int m = 0; m < M; ++m) c += W.col(m).template tail<R>() * K(j, m);
+      for (int i = j; i < N; ++i) P(i, j) = P(j, i) = c[i - J0];
+    }
+  });
   out.accepted = true;
   return out;
 }
