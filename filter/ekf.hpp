@@ -93,11 +93,23 @@ class SmallLdlt {
       for (int k = i + 1; k < M; ++k) x[i] -= L_(k, i) * x[k];
     return x;
   }
-  /// S⁻¹, exactly symmetric
+  /// S⁻¹ = L⁻ᵀ D⁻¹ L⁻¹, exactly symmetric (its lower triangle, mirrored)
   Eigen::Matrix<double, M, M> inverse() const {
+    Eigen::Matrix<double, M, M> Li = Eigen::Matrix<double, M, M>::Identity();  // L⁻¹, unit lower triangular
+    for (int j = 0; j < M; ++j)
+      for (int i = j + 1; i < M; ++i) {
+        double v = -L_(i, j);
+        for (int k = j + 1; k < i; ++k) v -= L_(i, k) * Li(k, j);
+        Li(i, j) = v;
+      }
     Eigen::Matrix<double, M, M> X;
-    for (int j = 0; j < M; ++j) X.col(j) = solve(Eigen::Matrix<double, M, 1>::Unit(j));
-    return 0.5 * (X + X.transpose());
+    for (int j = 0; j < M; ++j)
+      for (int i = j; i < M; ++i) {
+        double v = 0.0;
+        for (int k = i; k < M; ++k) v += Li(k, i) * Li(k, j) / d_[k];
+        X(i, j) = X(j, i) = v;
+      }
+    return X;
   }
 
  private:
@@ -128,13 +140,24 @@ UpdateOutcome joseph_update_selector(Eigen::Matrix<double, N, N>& P, Eigen::Matr
   out.log_det_S = ldlt.log_det();
   if (!std::isfinite(out.nis) || (gate > 0.0 && out.nis > gate)) return out;
   const Eigen::Matrix<double, M, M> S_inv = ldlt.inverse();
-  const NM K = PHt.lazyProduct(S_inv);
-  dx.noalias() += K.lazyProduct(r);
+  NM K;  // P Hᵀ S⁻¹, column m = Σ_k PHt.col(k) S⁻¹(k, m)
+  for (int m = 0; m < M; ++m) {
+    Eigen::Matrix<double, N, 1> c = PHt.col(0) * S_inv(0, m);
+    for (int k = 1; k < M; ++k) c += PHt.col(k) * S_inv(k, m);
+    K.col(m) = c;
+  }
+  for (int m = 0; m < M; ++m) dx += K.col(m) * r[m];
   // The Joseph form itself, not an expansion of it that assumes the optimal gain: with a ZUPT σ far
   // below the prior's (R ≪ H P Hᵀ), P − K S Kᵀ-type forms lose the posterior to cancellation and
   // to the rounding of K, which the Joseph form is insensitive to at first order.
   // A Hᵀ = (I − KH) P Hᵀ = PHt − K (H P Hᵀ);  W = K R − A Hᵀ.
-  const NM W = K.lazyProduct(R) - (PHt - K.lazyProduct(Pss));
+  NM W;
+  for (int m = 0; m < M; ++m) {
+    Eigen::Matrix<double, N, 1> AHt = PHt.col(m), KR = K.col(0) * R(0, m);
+    for (int k = 0; k < M; ++k) AHt -= K.col(k) * Pss(k, m);
+    for (int k = 1; k < M; ++k) KR += K.col(k) * R(k, m);
+    W.col(m) = KR - AHt;
+  }
   // Column j, by blocks of columns as fixed-size vectors over the rows from the block's first column
   // on: rows i >= j are P⁺(i, j), stored there and at (j, i); the rows above j within the block are
   // not stored (they were overwritten by the mirror of the block's earlier columns; rows >= j of
