@@ -136,7 +136,7 @@ const Names<rotation::TurnShape> kTurnShapes = {{"trapezoid", rotation::TurnShap
                                                 {"s_curve", rotation::TurnShape::SCurve}};
 const Names<nav::VerticalChannel::Mode> kVerticalModes = {
     {"reference_height", nav::VerticalChannel::Mode::ReferenceHeight}, {"free", nav::VerticalChannel::Mode::Free}};
-const Names<filter::LayoutKind> kLayouts = {{"paper", filter::LayoutKind::Paper}, {"full", filter::LayoutKind::Full}, {"full_gyro_scale", filter::LayoutKind::FullGyroScale}};
+const Names<filter::LayoutKind> kLayouts = {{"paper", filter::LayoutKind::Paper}, {"full", filter::LayoutKind::Full}, {"full_gyro_scale", filter::LayoutKind::FullGyroScale}, {"full_scale", filter::LayoutKind::FullScale}};
 constexpr const char* kXyz[] = {"x", "y", "z"};
 const Names<LogMapping::Kind> kLogKinds = {{"increments", LogMapping::Kind::Increments}, {"rates", LogMapping::Kind::Rates}};
 const Names<LogMapping::AngleUnit> kAngleUnits = {{"rad", LogMapping::AngleUnit::Rad},
@@ -218,6 +218,7 @@ void imu_parameters(V& v, models::ImuParameters& p) {
   });
   v.section("accel", [&](V& a) {
     a.vec("bias_ug", p.accel_bias, units::kMicroGToMPerS2, kAccelBiasUg);
+    a.vec("scale_ppm", p.accel_scale, units::kPpmToRatio, kScaleMisalignmentPpm);
     a.flow_section("installation_arcsec", [&](V& i) { fields(i, p.install, kInstallation); });
     a.section("lever_arm_mm", [&](V& l) {
       for (int k = 0; k < 3; ++k) l.vec(kXyz[k], p.lever_arm[k], units::kMmToM, kLeverArmMm);
@@ -302,6 +303,7 @@ void scenario_schema(V& v, Scenario& s) {
       i.num("lever_arm_mm", is.lever_arm, units::kMmToM, within(1e-3, 1000.0));
       i.num("install_angle_arcsec", is.install_angle, units::kArcsecToRad, within(1e-3, 3600.0, "alpha_ax, alpha_ay, delta_azx, delta_azy (layout full)"));
       i.num("gyro_scale_ppm", is.gyro_scale, units::kPpmToRatio, within(1e-3, 1e5, "every entry of K_g (layout full)"));
+      i.num("accel_scale_ppm", is.accel_scale, units::kPpmToRatio, within(1e-3, 1e5, "every accelerometer scale factor k_i (layout full_scale)"));
     });
   });
   v.section("log", [&](V& r) { log_mapping(r, s.log); });

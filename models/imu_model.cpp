@@ -22,7 +22,7 @@ double accelerometer_output(const ImuParameters& p, const Eigen::Matrix3d& C_s_t
                             const Eigen::Vector3d& dw) {
   const Eigen::Vector3d& r = p.lever_arm[static_cast<std::size_t>(i)];
   const Eigen::Vector3d f_i = f_O_s + dw.cross(r) + w.cross(w.cross(r));
-  return C_s_to_a.row(i).dot(f_i);
+  return (1.0 + p.accel_scale[i]) * C_s_to_a.row(i).dot(f_i);
 }
 
 }  // namespace rins::models

@@ -27,6 +27,9 @@ struct ImuParameters {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();        ///< constant drift ε, rad/s
   Eigen::Matrix3d gyro_scale_misalignment = Eigen::Matrix3d::Zero();  ///< K_g: ω̃ = (I + K_g) ω
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();       ///< ∇ per accelerometer, m/s^2
+  /// Scale-factor error k_i of accelerometer i, dimensionless: its output is
+  /// (1 + k_i)·(u_i · f at accelerometer i) + ∇_i (+ noise).
+  Eigen::Vector3d accel_scale = Eigen::Vector3d::Zero();
   InstallationAngles install;
   /// Position r_i of accelerometer i (x, y, z) in s relative to the rotation centre O, m.
   std::array<Eigen::Vector3d, 3> lever_arm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
@@ -47,7 +50,8 @@ struct ImuNoise {
 };
 
 /// Output of accelerometer i for the specific force at O and the inertial rate of s
-/// (docs/DESIGN.md §2.1): u_i · (f_O + ω̇ × r_i + ω × (ω × r_i)), without bias and noise.
+/// (docs/DESIGN.md §2.1): (1 + k_i) u_i · (f_O + ω̇ × r_i + ω × (ω × r_i)), m/s^2, with k_i =
+/// p.accel_scale[i] and u_i row i of C_s_to_a; without bias and noise.
 double accelerometer_output(const ImuParameters& p, const Eigen::Matrix3d& C_s_to_a, int i,
                             const Eigen::Vector3d& f_O_s, const Eigen::Vector3d& w_is_s,
                             const Eigen::Vector3d& dw_is_s);

@@ -56,6 +56,7 @@ void SensorCompensator::set_calibration(const models::ImuParameters& calibration
   C_s_a_ = models::installation_matrix(cal_.install);
   C_a_s_ = C_s_a_.inverse();
   gyro_inv_ = (Eigen::Matrix3d::Identity() + cal_.gyro_scale_misalignment).inverse();
+  accel_gain_inv_ = (Eigen::Vector3d::Ones() + cal_.accel_scale).cwiseInverse();
 }
 
 double SensorCompensator::lever_arm_increment(int i, const IntervalMotion& m, double dt) const {
@@ -72,7 +73,8 @@ void SensorCompensator::apply(double t, double dt, const Eigen::Vector3d& dtheta
   out.t = t;
   out.dt = dt;
   out.dtheta.noalias() = gyro_inv_ * (dtheta_raw - cal_.gyro_bias * dt);
-  Eigen::Vector3d dv_a = dvel_raw - cal_.accel_bias * dt;
+  // u_i·∫f_i dt = (ṽ_i − ∇_i dt) / (1 + k_i); an exact 1 when k_i = 0
+  Eigen::Vector3d dv_a = (dvel_raw - cal_.accel_bias * dt).cwiseProduct(accel_gain_inv_);
   for (int i = 0; i < 3; ++i) dv_a[i] -= lever_arm_increment(i, motion, dt);
   out.dvel.noalias() = C_a_s_ * dv_a;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // Sensor compensation (docs/DESIGN.md §3.1): raw IMU increments corrected with the current
-// calibration — gyro drift and scale/misalignment, accelerometer bias, installation matrix and
+// calibration — gyro drift and scale/misalignment, accelerometer bias and scale factor, installation matrix and
 // the lever arms (using ω and ω̇ of the IMU from the encoders) — so that the mechanization
 // integrates the specific force at the rotation centre O.
 
@@ -64,6 +64,7 @@ class SensorCompensator {
   Eigen::Matrix3d C_s_a_;        // installation matrix (rows u_i)
   Eigen::Matrix3d C_a_s_;        // its inverse
   Eigen::Matrix3d gyro_inv_;     // (I + K_g)^-1
+  Eigen::Vector3d accel_gain_inv_;  // 1 / (1 + k_i) per accelerometer
 };
 
 }  // namespace rins::nav
