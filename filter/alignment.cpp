@@ -135,5 +135,6 @@ void AlignerT<L>::finish() noexcept {
 template class AlignerT<PaperLayout>;
 template class AlignerT<FullLayout>;
 template class AlignerT<FullGyroScaleLayout>;
+template class AlignerT<FullScaleLayout>;
 
 }  // namespace rins::filter

@@ -29,7 +29,7 @@ void validate(const FilterConfig& c) {
   const InitialSigma& s = c.initial;
   need((s.attitude.array() > 0).all() && (s.velocity.array() > 0).all() && (s.position.array() > 0).all() &&
            (s.gyro_bias.array() > 0).all() && (s.accel_bias.array() > 0).all() && pos(s.dbeta) && pos(s.lever_arm) &&
-           pos(s.install_angle) && pos(s.gyro_scale) &&
+           pos(s.install_angle) && pos(s.gyro_scale) && pos(s.accel_scale) &&
            s.attitude.allFinite() && s.velocity.allFinite() && s.position.allFinite() && s.gyro_bias.allFinite() &&
            s.accel_bias.allFinite(),
        "initial sigmas must be finite and > 0");
@@ -49,6 +49,7 @@ double initial_sigma(const InitialSigma& i, const CalState& s) {
     case Quantity::InstallAngle: return s.i < 2 ? i.dbeta : i.install_angle;
     case Quantity::LeverArm: return i.lever_arm;
     case Quantity::GyroScale: return i.gyro_scale;
+    case Quantity::AccelScale: return i.accel_scale;
   }
   return 0.0;
 }
@@ -61,7 +62,8 @@ double noise_density(const ProcessNoise& n, const CalState& s) {
     case Quantity::AccelBias: return n.accel_bias_rw;
     case Quantity::InstallAngle: return n.dbeta_rw;
     case Quantity::LeverArm: return n.lever_arm_rw;
-    case Quantity::GyroScale: return 0.0;  // a random constant
+    case Quantity::GyroScale:
+    case Quantity::AccelScale: return 0.0;  // random constants
   }
   return 0.0;
 }
@@ -454,7 +456,7 @@ namespace rins::filter {
 namespace {
 
 constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
-constexpr std::uint32_t kVersion = 3;  // 3: layouts (the layout in the configuration, generic rotating blocks), the interval-mean K
+constexpr std::uint32_t kVersion = 4;  // 3: layouts (the layout in the configuration, generic rotating blocks), the interval-mean K; 4: accelerometer scale factors (ImuParameters, InitialSigma, CompensationTerms)
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
 
 [[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
@@ -483,7 +485,7 @@ template <class A, Is<models::InstallationAngles> T> void io(A& a, T& i) {
   a(i.beta_ax, i.beta_ay, i.alpha_ax, i.alpha_ay, i.delta_azx, i.delta_azy);
 }
 template <class A, Is<models::ImuParameters> T> void io(A& a, T& p) {
-  a(p.gyro_bias, p.gyro_scale_misalignment, p.accel_bias, p.install, p.lever_arm);
+  a(p.gyro_bias, p.gyro_scale_misalignment, p.accel_bias, p.accel_scale, p.install, p.lever_arm);
 }
 template <class A, Is<nav::VerticalChannel> T> void io(A& a, T& v) { a(v.mode, v.reference_height_m, v.loop_period_s); }
 template <class A, Is<nav::Strapdown::Snapshot> T> void io(A& a, T& s) {
@@ -512,7 +514,7 @@ template <class T>
 concept BuilderSnapshotLike = requires(T& s) { s.rotating; s.elapsed; };
 template <class A, RotatingBlocksLike T> void io(A& a, T& r) { a(r.f_n_cross, r.cal); }
 template <class A, BuilderSnapshotLike T> void io(A& a, T& s) { a(s.rotating, s.elapsed); }
-template <class A, Is<CompensationTerms> T> void io(A& a, T& c) { a(c.C_s_a, c.C_a_s, c.gyro_inv, c.lever_arm); }
+template <class A, Is<CompensationTerms> T> void io(A& a, T& c) { a(c.C_s_a, c.C_a_s, c.gyro_inv, c.accel_gain_inv, c.lever_arm); }
 template <class A, Is<models::earth::Local> T> void io(A& a, T& e) {
   a(e.lat_rad, e.height_m, e.rm, e.rn, e.drm_dlat, e.drn_dlat, e.g_n, e.dg_dlat, e.dg_dh, e.w_ie_n);
 }
@@ -527,7 +529,7 @@ template <class A, Is<ProcessNoise> T> void io(A& a, T& n) {
   a(n.gyro_arw, n.accel_vrw, n.gyro_bias_rw, n.accel_bias_rw, n.dbeta_rw, n.lever_arm_rw, n.position_rw);
 }
 template <class A, Is<InitialSigma> T> void io(A& a, T& s) {
-  a(s.attitude, s.velocity, s.position, s.gyro_bias, s.accel_bias, s.dbeta, s.lever_arm, s.install_angle, s.gyro_scale);
+  a(s.attitude, s.velocity, s.position, s.gyro_bias, s.accel_bias, s.dbeta, s.lever_arm, s.install_angle, s.gyro_scale, s.accel_scale);
 }
 template <class A, Is<FilterConfig> T> void io(A& a, T& c) {
   a(c.layout, c.noise, c.initial, c.propagation_rate_hz, c.zupt_rate_hz, c.zupt_sigma_m_s, c.gate_chi2,
@@ -537,7 +539,7 @@ template <class A, Is<FilterConfig> T> void io(A& a, T& c) {
 
 // the largest valid value of each serialized enum
 constexpr std::uint8_t enum_max(nav::VerticalChannel::Mode) { return static_cast<std::uint8_t>(nav::VerticalChannel::Mode::Free); }
-constexpr std::uint8_t enum_max(LayoutKind) { return static_cast<std::uint8_t>(LayoutKind::FullGyroScale); }
+constexpr std::uint8_t enum_max(LayoutKind) { return static_cast<std::uint8_t>(LayoutKind::FullScale); }
 constexpr std::uint8_t enum_max(HealthStage) { return static_cast<std::uint8_t>(HealthStage::PositionFix); }
 
 class Writer {
@@ -705,6 +707,7 @@ CalibrationFilterT<L> CalibrationFilterT<L>::restore(const FilterConfig& cfg, st
 RINS_FILTER_LAYOUT(PaperLayout)
 RINS_FILTER_LAYOUT(FullLayout)
 RINS_FILTER_LAYOUT(FullGyroScaleLayout)
+RINS_FILTER_LAYOUT(FullScaleLayout)
 #undef RINS_FILTER_LAYOUT
 
 }  // namespace rins::filter

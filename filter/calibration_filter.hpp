@@ -54,7 +54,8 @@ struct InitialSigma {
   double dbeta = 1e-4;          ///< Δβ_ax, Δβ_ay, rad
   double lever_arm = 0.05;      ///< every lever-arm component of the layout, m
   double install_angle = 1e-4;  ///< α_ax, α_ay, δ_azX, δ_azY (layout full), rad
-  double gyro_scale = 1e-4;     ///< every entry of K_g (layout full), dimensionless
+  double gyro_scale = 1e-4;     ///< every entry of K_g (layouts full_gyro_scale, full_scale), dimensionless
+  double accel_scale = 1e-4;    ///< every accelerometer scale-factor error k_i (layout full_scale), dimensionless
 };
 
 struct FilterConfig {

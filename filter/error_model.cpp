@@ -14,6 +14,7 @@ CompensationTerms compensation_terms(const models::ImuParameters& c) {
   t.C_s_a = models::installation_matrix(c.install);
   t.C_a_s = t.C_s_a.inverse();
   t.gyro_inv = (Eigen::Matrix3d::Identity() + c.gyro_scale_misalignment).inverse();
+  t.accel_gain_inv = (Eigen::Vector3d::Ones() + c.accel_scale).cwiseInverse();
   t.lever_arm = c.lever_arm;
   return t;
 }
@@ -48,9 +49,10 @@ void RotatingBlocksT<L>::accumulate(const ErrorModelPoint& p, double dt) {
   const Eigen::Matrix3d CA = Cp * c.C_a_s;  // an accelerometer error δy_i enters δv̇ as C Ĉ_a_s e_i δy_i
   const Eigen::Matrix3d CG = Cp * c.gyro_inv;  // a gyro error δω̃ enters φ̇ as −C Ĝ δω̃
   f_n_cross.noalias() += dt * skew(Cp * p.f_s);
-  // the six biases (common_head<L>): −C Ĝ on δε, +C Ĉ_a_s on δ∇
+  // the six biases (common_head<L>): −C Ĝ on δε, +C Ĉ_a_s diag(1/(1 + k̂_i)) on δ∇ (the bias is
+  // removed before the scale factor; the factor is an exact 1 when k̂ = 0)
   cal.template block<3, 3>(0, 0).noalias() -= dt * CG;
-  cal.template block<3, 3>(3, 3).noalias() += dt * CA;
+  cal.template block<3, 3>(3, 3).noalias() += dt * (CA * c.accel_gain_inv.asDiagonal());
   const Eigen::Matrix3d K = p.K ? *p.K : models::lever_arm_matrix(p.w_is_s, p.dw_is_s);
   for (int k = 6; k < L::kCal; ++k) {
     const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
@@ -72,6 +74,14 @@ void RotatingBlocksT<L>::accumulate(const ErrorModelPoint& p, double dt) {
         // ω̂ − ω = Ĝ δK_g ω: ∂/∂K_g(i, j) = Ĝ e_i ω_j
         cal.col(k).template head<3>().noalias() -= (dt * p.w_is_s[s.j]) * CG.col(s.i);
         break;
+      case Quantity::AccelScale: {
+        // ŷ_i = (f̃_i − ∇̂_i)/(1 + k̂_i) − û_i·K r̂_i with f̃_i = (1 + k_i) û_i·(f + K r̂_i) + ∇̂_i at δx = 0:
+        // ∂ŷ_i/∂k_i = û_i·(f + K r̂_i)/(1 + k̂_i)
+        const std::size_t i = static_cast<std::size_t>(s.i);
+        const double f_at = c.C_s_a.row(s.i).dot(p.f_s + K * c.lever_arm[i]);
+        cal.col(k).template tail<3>().noalias() += (dt * f_at * c.accel_gain_inv[s.i]) * CA.col(s.i);
+        break;
+      }
       case Quantity::GyroBias:
       case Quantity::AccelBias: break;  // the first six, above
     }
@@ -157,6 +167,7 @@ StateMatrix<L> continuous_F(const ErrorModelPoint& p, const models::earth::Local
 RINS_ERROR_MODEL_LAYOUT(PaperLayout)
 RINS_ERROR_MODEL_LAYOUT(FullLayout)
 RINS_ERROR_MODEL_LAYOUT(FullGyroScaleLayout)
+RINS_ERROR_MODEL_LAYOUT(FullScaleLayout)
 #undef RINS_ERROR_MODEL_LAYOUT
 
 }  // namespace rins::filter

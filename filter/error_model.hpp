@@ -6,7 +6,8 @@
 //   δf^s = δ∇ + [Δβ_ax f_z, −Δβ_ay f_z, 0]ᵀ + [0, K_y· r_y, K_z· r_z]           (4)
 // (the paper layout; the full layout adds the other installation angles, through row i of
 // Eq 8 at each accelerometer's own position, the lever-arm components it carries, and
-// δω = Ĝ δK_g ω for the gyro scale-factor/misalignment states)
+// δω = Ĝ δK_g ω for the gyro scale-factor/misalignment states and
+// δy_i = δk_i û_i·(f + K r̂_i)/(1 + k̂_i) for the accelerometer scale factors)
 // with K(ω, ω̇) = [ω̇]× + [ω]×², K_y = (K_yy, K_yz), K_z = (K_zy, K_zz) (docs/DESIGN.md §2.1,
 // paper Eq 20) — to first order in the small calibration quantities. The blocks below carry the
 // exact linearization through the compensation in force (Ĉ_a_s, Ĝ, f_z at each accelerometer's
@@ -29,11 +30,12 @@ namespace rins::filter {
 using Matrix32 = Eigen::Matrix<double, 3, 2>;
 
 /// The compensation in force (at δx = 0 it equals the truth), as the exact linearization of the
-/// sensor errors needs it: f̂ = Ĉ_a_s (f̃ − ∇̂ − [û_i·K r̂_i]), ω̂ = Ĝ (ω̃ − ε̂).
+/// sensor errors needs it: f̂ = Ĉ_a_s ([(f̃_i − ∇̂_i)/(1 + k̂_i)] − [û_i·K r̂_i]), ω̂ = Ĝ (ω̃ − ε̂).
 struct CompensationTerms {
   Eigen::Matrix3d C_s_a = Eigen::Matrix3d::Identity();     ///< installation matrix (rows û_i)
   Eigen::Matrix3d C_a_s = Eigen::Matrix3d::Identity();     ///< its inverse
   Eigen::Matrix3d gyro_inv = Eigen::Matrix3d::Identity();  ///< Ĝ = (I + K̂_g)⁻¹
+  Eigen::Vector3d accel_gain_inv = Eigen::Vector3d::Ones();  ///< 1 / (1 + k̂_i) per accelerometer
   std::array<Eigen::Vector3d, 3> lever_arm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
 };
 CompensationTerms compensation_terms(const models::ImuParameters& calibration);

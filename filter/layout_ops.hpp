@@ -25,6 +25,7 @@ inline double& parameter(models::ImuParameters& p, const CalState& s) {
     case Quantity::InstallAngle: return p.install.*detail::kInstallAngles[static_cast<std::size_t>(s.i)];
     case Quantity::LeverArm: return p.lever_arm[static_cast<std::size_t>(s.i)][s.j];
     case Quantity::GyroScale: return p.gyro_scale_misalignment(s.i, s.j);
+    case Quantity::AccelScale: return p.accel_scale[s.i];
   }
   return p.gyro_bias[0];  // unreachable: every Quantity is handled above
 }
@@ -38,7 +39,8 @@ template <class L>
 constexpr int cal_index(Quantity q, int i, int j = 0) {
   for (int k = 0; k < L::kCal; ++k) {
     const CalState& s = L::cal_states[static_cast<std::size_t>(k)];
-    if (s.q == q && s.i == i && (s.j == j || q == Quantity::GyroBias || q == Quantity::AccelBias || q == Quantity::InstallAngle))
+    if (s.q == q && s.i == i &&
+        (s.j == j || q == Quantity::GyroBias || q == Quantity::AccelBias || q == Quantity::InstallAngle || q == Quantity::AccelScale))
       return k;
   }
   return -1;

@@ -69,8 +69,10 @@ void ErrorStepBuilderT<L>::build(const models::earth::Local& e, const Eigen::Vec
 template struct ErrorStepT<PaperLayout>;
 template struct ErrorStepT<FullLayout>;
 template struct ErrorStepT<FullGyroScaleLayout>;
+template struct ErrorStepT<FullScaleLayout>;
 template class ErrorStepBuilderT<PaperLayout>;
 template class ErrorStepBuilderT<FullLayout>;
 template class ErrorStepBuilderT<FullGyroScaleLayout>;
+template class ErrorStepBuilderT<FullScaleLayout>;
 
 }  // namespace rins::filter

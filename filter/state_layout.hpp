@@ -10,8 +10,10 @@
 //                lever-arm components the gimbal rotations about X and Z can excite (x
 //                accelerometer: x, y; y: x, y, z; z: y, z);
 //   FullGyroScaleLayout (37 states, `filter.layout: full_gyro_scale`): the full layout and the
-//                gyro scale-factor/misalignment matrix K_g, a switchable sub-block.
-// The navigation and sensor-bias blocks are common to both, at the same offsets.
+//                gyro scale-factor/misalignment matrix K_g, a switchable sub-block;
+//   FullScaleLayout (40 states, `filter.layout: full_scale`): full_gyro_scale and the three
+//                accelerometer scale-factor errors k_i, a second sub-block.
+// The navigation and sensor-bias blocks are common to all, at the same offsets.
 
 #include <array>
 #include <cstdint>
@@ -35,6 +37,7 @@ enum class Quantity : std::uint8_t {
                  ///< α_ay, δ_azX, δ_azY), rad
   LeverArm,      ///< component j of the lever arm r_i of accelerometer i, m
   GyroScale,     ///< entry (i, j) of K_g (ω̃ = (I + K_g) ω), dimensionless
+  AccelScale,    ///< scale-factor error k_i of accelerometer i (f̃_i = (1 + k_i) u_i·f_i + ∇_i), dimensionless
 };
 struct CalState {
   Quantity q;
@@ -43,7 +46,7 @@ struct CalState {
 };
 
 /// The selectable layouts (scenario key filter.layout).
-enum class LayoutKind : std::uint8_t { Paper, Full, FullGyroScale };
+enum class LayoutKind : std::uint8_t { Paper, Full, FullGyroScale, FullScale };
 
 /// The blocks every layout starts with, at these offsets: the navigation errors, then the biases.
 struct NavigationAndBiasBlocks {
@@ -144,6 +147,38 @@ struct FullGyroScaleLayout : FullLayout {
   }();
 };
 
+/// full_gyro_scale with the accelerometer scale-factor sub-block k = (k_x, k_y, k_z) added after it
+/// (the blocks of FullGyroScaleLayout are inherited, at the same offsets).
+struct FullScaleLayout : FullGyroScaleLayout {
+  static constexpr LayoutKind kind = LayoutKind::FullScale;
+  static constexpr std::string_view name = "full_scale";
+  static constexpr Block accel_scale{37, 3};  ///< k_x, k_y, k_z, dimensionless
+
+  static constexpr std::array<Block, 11> blocks{att,     vel,     pos,     gyro_bias,  accel_bias, install,
+                                                lever_x, lever_y, lever_z, gyro_scale, accel_scale};
+  static constexpr std::array<std::string_view, 11> block_names{
+      "attitude", "velocity", "position", "gyro_bias", "accel_bias", "installation", "lever_arm_x", "lever_arm_y",
+      "lever_arm_z", "gyro_scale", "accel_scale"};
+  static constexpr int kSize = accel_scale.end();
+  static constexpr int kNav = pos.end();
+  static constexpr int kCal = kSize - kNav;
+  static constexpr std::array<std::string_view, kSize> state_names = [] {
+    std::array<std::string_view, kSize> n{};
+    for (int k = 0; k < FullGyroScaleLayout::kSize; ++k)
+      n[static_cast<std::size_t>(k)] = FullGyroScaleLayout::state_names[static_cast<std::size_t>(k)];
+    constexpr std::array<std::string_view, 3> ka{"accel_scale_x", "accel_scale_y", "accel_scale_z"};
+    for (int k = 0; k < 3; ++k) n[static_cast<std::size_t>(FullGyroScaleLayout::kSize + k)] = ka[static_cast<std::size_t>(k)];
+    return n;
+  }();
+  static constexpr std::array<CalState, kCal> cal_states = [] {
+    std::array<CalState, kCal> c{};
+    for (int k = 0; k < FullGyroScaleLayout::kCal; ++k)
+      c[static_cast<std::size_t>(k)] = FullGyroScaleLayout::cal_states[static_cast<std::size_t>(k)];
+    for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(FullGyroScaleLayout::kCal + k)] = {Quantity::AccelScale, k};
+    return c;
+  }();
+};
+
 /// The layout of the shipped default scenario and of the code that has not been made
 /// layout-generic (the offline smoothers, the paper fit, consistency and tuning).
 using DefaultLayout = PaperLayout;
@@ -173,7 +208,9 @@ constexpr bool common_head() {
 static_assert(contiguous<PaperLayout>() && common_head<PaperLayout>(), "PaperLayout blocks must tile the state");
 static_assert(contiguous<FullLayout>() && common_head<FullLayout>(), "FullLayout blocks must tile the state");
 static_assert(contiguous<FullGyroScaleLayout>() && common_head<FullGyroScaleLayout>(), "FullGyroScaleLayout blocks must tile the state");
-static_assert(PaperLayout::kSize == 21 && FullLayout::kSize == 28 && FullGyroScaleLayout::kSize == 37);
+static_assert(contiguous<FullScaleLayout>() && common_head<FullScaleLayout>(), "FullScaleLayout blocks must tile the state");
+static_assert(PaperLayout::kSize == 21 && FullLayout::kSize == 28 && FullGyroScaleLayout::kSize == 37 &&
+              FullScaleLayout::kSize == 40);
 
 template <class Layout>
 using StateVector = Eigen::Matrix<double, Layout::kSize, 1>;
@@ -197,12 +234,13 @@ decltype(auto) with_layout(LayoutKind kind, F&& f) {
   switch (kind) {
     case LayoutKind::Full: return f(FullLayout{});
     case LayoutKind::FullGyroScale: return f(FullGyroScaleLayout{});
+    case LayoutKind::FullScale: return f(FullScaleLayout{});
     case LayoutKind::Paper: break;
   }
   return f(PaperLayout{});
 }
 
-/// The scenario name of a layout ("paper", "full", "full_gyro_scale").
+/// The scenario name of a layout ("paper", "full", "full_gyro_scale", "full_scale").
 inline std::string_view layout_name(LayoutKind kind) {
   return with_layout(kind, []<class L>(L) { return L::name; });
 }

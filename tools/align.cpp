@@ -65,6 +65,8 @@ template AlignmentSummary run_alignment<filter::FullLayout>(filter::AlignerT<fil
                                                                      const std::function<void()>&);
 template AlignmentSummary run_alignment<filter::FullGyroScaleLayout>(filter::AlignerT<filter::FullGyroScaleLayout>&,
                                                                      SampleStream&, const std::function<void()>&);
+template AlignmentSummary run_alignment<filter::FullScaleLayout>(filter::AlignerT<filter::FullScaleLayout>&,
+                                                                 SampleStream&, const std::function<void()>&);
 
 AlignmentSummary align_source(const config::Scenario& scenario, const SampleSource& source, double window_s) {
   SampleStream stream(source);

@@ -58,11 +58,12 @@ void commit_and_print(OutputFolder& out, const std::string& text, std::vector<st
 
 CLI::Option* add_layout_option(CLI::App& app, std::optional<filter::LayoutKind>& layout) {
   return app
-      .add_option("--layout", layout, "error-state layout (overrides filter.layout): paper, full, full_gyro_scale")
+      .add_option("--layout", layout, "error-state layout (overrides filter.layout): paper, full, full_gyro_scale, full_scale")
       ->transform(CLI::CheckedTransformer(std::map<std::string, filter::LayoutKind>{
           {"paper", filter::LayoutKind::Paper},
           {"full", filter::LayoutKind::Full},
-          {"full_gyro_scale", filter::LayoutKind::FullGyroScale}}));
+          {"full_gyro_scale", filter::LayoutKind::FullGyroScale},
+          {"full_scale", filter::LayoutKind::FullScale}}));
 }
 
 void ScenarioOptions::add_to(CLI::App& app, bool overrides) {

@@ -90,7 +90,7 @@ std::filesystem::path resolve_config(const std::string& given, const std::filesy
 /// is bad usage (exit 2) with a message naming the bounds, before any work.
 CLI::Validator bounded(double lo, double hi, bool lo_open = false);
 
-/// --layout paper|full|full_gyro_scale into `layout` (overrides the scenario's filter.layout).
+/// --layout paper|full|full_gyro_scale|full_scale into `layout` (overrides the scenario's filter.layout).
 CLI::Option* add_layout_option(CLI::App& app, std::optional<filter::LayoutKind>& layout);
 
 /// Text of the result tables. One number through a printf format (−0 printed as 0).

@@ -338,8 +338,11 @@ Command add_calibrate(CLI::App& app) {
                                      "installation angles, gyro scale factors; next step: filter.layout: full), "
                                    : scenario.filter.layout == filter::LayoutKind::Full
                                    ? "calibration errors outside the full layout (gyro scale factors: filter.layout: "
-                                     "full_gyro_scale; accelerometer scale factors), "
-                                   : "calibration errors outside the layout (accelerometer scale factors), ") +
+                                     "full_gyro_scale; accelerometer scale factors: full_scale), "
+                                   : scenario.filter.layout == filter::LayoutKind::FullGyroScale
+                                   ? "calibration errors outside the layout (accelerometer scale factors: filter.layout: "
+                                     "full_scale), "
+                                   : "calibration errors outside the layout, ") +
                    "gimbal motion the "
                    "lever-arm compensation does not follow (servo lag), a base that moved, samples lost from the log (a gap read with --max-interval-ratio 0 loses its increments), or mistuned noise. "
                    "Next steps: rins tune on this log for the noise, rins consistency on a simulation of this "

@@ -96,12 +96,12 @@ Command add_observability(CLI::App& app) {
                << " s: sigma_T (report unit), sigma_T/sigma0, class (observable < " << filter::kObservableRatio
                << " <= weak <= " << filter::kUnobservableRatio << " < unobservable)\n";
             constexpr std::size_t kCol = 30;
-            os << pad("state", 13, true) << pad("unit", 7, true) << pad("sigma0", 9);
+            os << pad("state", 15, true) << pad("unit", 7, true) << pad("sigma0", 9);
             for (const auto& n : names) os << "  " << pad(n, kCol - 2, true);
             os << '\n';
             for (std::size_t si = 0; si < results.front().states.size(); ++si) {
               const auto [unit, k] = unit_of(results.front().states[si].state);
-              os << pad(std::string(results.front().states[si].name), 13, true) << pad(unit, 7, true)
+              os << pad(std::string(results.front().states[si].name), 15, true) << pad(unit, 7, true)
                  << pad(fmt(k * results.front().states[si].sigma0, "%.4g"), 9);
               for (std::size_t j = 0; j < results.size(); ++j) {
                 const filter::StateObservability& st = results[j].states[si];
@@ -113,7 +113,7 @@ Command add_observability(CLI::App& app) {
               os << '\n';
             }
             for (int which = 0; which < 2; ++which) {
-              os << pad(which == 0 ? "corr(dbeta_ax, accel_bias_x)" : "corr(dbeta_ay, accel_bias_y)", 29, true);
+              os << pad(which == 0 ? "corr(dbeta_ax, accel_bias_x)" : "corr(dbeta_ay, accel_bias_y)", 31, true);
               for (const auto& r : results)
                 os << "  " << pad(fmt(which == 0 ? r.corr_dbeta_ax_accel_x : r.corr_dbeta_ay_accel_y, "%+.3f"), 9)
                    << std::string(kCol - 11, ' ');

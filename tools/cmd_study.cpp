@@ -34,6 +34,7 @@ DisplayUnit display_unit(std::string_view check) {
   if (check == "accel_bias") return {"ug", kUg};
   if (check.starts_with("lever")) return {"mm", 1e-3};
   if (check == "gyro_scale") return {"ppm", 1e-6};
+  if (check == "accel_scale") return {"ppm", 1e-6};
   return {"SI", 1.0};
 }
 

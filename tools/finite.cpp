@@ -125,6 +125,7 @@ void check_finite(const models::ImuParameters& p, const std::string& what) {
   vec("gyro bias", p.gyro_bias);
   for (int r = 0; r < 3; ++r) vec("gyro scale/misalignment row", p.gyro_scale_misalignment.row(r).transpose());
   vec("accelerometer bias", p.accel_bias);
+  vec("accelerometer scale factor", p.accel_scale);
   const std::pair<const char*, double> angles[] = {
       {"beta_ax", p.install.beta_ax},     {"beta_ay", p.install.beta_ay},     {"alpha_ax", p.install.alpha_ax},
       {"alpha_ay", p.install.alpha_ay},   {"delta_azx", p.install.delta_azx}, {"delta_azy", p.install.delta_azy}};

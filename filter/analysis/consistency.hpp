@@ -81,9 +81,10 @@ DrawnRun draw_run(const SimulationSetup& setup, std::uint64_t seed);
 
 /// NEES checks of a layout: 0 = the whole state, 1 + b = block b of the layout. Traces and
 /// results hold room for the largest layout (kMaxNeesChecks); a result uses its first `checks`.
-inline constexpr int kMaxNeesChecks = 1 + static_cast<int>(FullGyroScaleLayout::blocks.size());
-static_assert(PaperLayout::blocks.size() <= FullGyroScaleLayout::blocks.size() &&
-              FullLayout::blocks.size() <= FullGyroScaleLayout::blocks.size());
+inline constexpr int kMaxNeesChecks = 1 + static_cast<int>(FullScaleLayout::blocks.size());
+static_assert(PaperLayout::blocks.size() <= FullScaleLayout::blocks.size() &&
+              FullLayout::blocks.size() <= FullScaleLayout::blocks.size() &&
+              FullGyroScaleLayout::blocks.size() <= FullScaleLayout::blocks.size());
 int nees_check_count(LayoutKind layout);                          ///< 1 + the layout's blocks
 std::string_view nees_check_name(LayoutKind layout, int check);  ///< "state", then the block names
 int nees_check_dof(LayoutKind layout, int check);

@@ -40,6 +40,7 @@ ReportUnit report_unit(const CalState& s) {
     case Quantity::InstallAngle: return {"arcsec", units::kArcsecToRad};
     case Quantity::LeverArm: return {"mm", units::kMmToM};
     case Quantity::GyroScale: return {"ppm", units::kPpmToRatio};
+    case Quantity::AccelScale: return {"ppm", units::kPpmToRatio};
   }
   return {"", 1.0};
 }
@@ -128,6 +129,7 @@ std::vector<CalibrationRow> calibration_table(const EstimateT<L>& estimate, cons
 RINS_REPORT_LAYOUT(PaperLayout)
 RINS_REPORT_LAYOUT(FullLayout)
 RINS_REPORT_LAYOUT(FullGyroScaleLayout)
+RINS_REPORT_LAYOUT(FullScaleLayout)
 #undef RINS_REPORT_LAYOUT
 
 }  // namespace rins::filter

@@ -585,6 +585,7 @@ IteratedSmoothing iterated_smooth(const FilterConfig& cfg, RunStart start, const
 RINS_SMOOTHER_LAYOUT(PaperLayout)
 RINS_SMOOTHER_LAYOUT(FullLayout)
 RINS_SMOOTHER_LAYOUT(FullGyroScaleLayout)
+RINS_SMOOTHER_LAYOUT(FullScaleLayout)
 #undef RINS_SMOOTHER_LAYOUT
 
 }  // namespace rins::filter

@@ -1,7 +1,7 @@
 // Throughput of the full online calibration filter (mechanization + integrated Jacobian blocks +
 // covariance propagation + ZUPT at 10 Hz) per input sample, at 20 Hz and 200 Hz input, with the
 // covariance propagated every sample (rate 0) and at 10 Hz, for each error-state layout (paper:
-// 21 states, full: 28, full_gyro_scale: 37) on the same recorded paper scenario.
+// 21 states, full: 28, full_gyro_scale: 37, full_scale: 40) on the same recorded paper scenario.
 
 #include <benchmark/benchmark.h>
 
@@ -34,5 +34,6 @@ void BM_CalibrationFilter(benchmark::State& state) {
 BENCHMARK(BM_CalibrationFilter<rins::filter::PaperLayout>)->Args({20, 10})->Args({20, 0})->Args({200, 10})->Args({200, 0})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CalibrationFilter<rins::filter::FullLayout>)->Args({20, 10})->Args({20, 0})->Args({200, 10})->Args({200, 0})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CalibrationFilter<rins::filter::FullGyroScaleLayout>)->Args({20, 10})->Args({20, 0})->Args({200, 10})->Args({200, 0})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CalibrationFilter<rins::filter::FullScaleLayout>)->Args({20, 10})->Args({20, 0})->Args({200, 10})->Args({200, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace

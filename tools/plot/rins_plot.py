@@ -122,7 +122,7 @@ CAL_GROUPS = [
     ("lever_arms", "lever arms of the y and z accelerometers about X (residual to the prior)",
      [("lever_y_y", "r_y·e_y"), ("lever_y_z", "r_y·e_z"), ("lever_z_y", "r_z·e_y"), ("lever_z_z", "r_z·e_z")],
      "mm", 1e-3),
-    # the extra states of the full layouts (filter.layout: full, full_gyro_scale); a group whose
+    # the extra states of the full layouts (filter.layout: full, full_gyro_scale, full_scale); a group whose
     # states are not in states.csv is not drawn
     ("installation", "the other installation angles α, δ (residual to the prior)",
      [("alpha_ax", "α_ax"), ("alpha_ay", "α_ay"), ("delta_azx", "δ_azX"), ("delta_azy", "δ_azY")], "arcsec", ARCSEC),
@@ -130,6 +130,8 @@ CAL_GROUPS = [
      [("lever_x_x", "r_x·e_x"), ("lever_x_y", "r_x·e_y"), ("lever_y_x", "r_y·e_x")], "mm", 1e-3),
     ("gyro_scale", "gyro scale factor and misalignment K_g (residual to the prior)",
      [(f"gyro_scale_{a}{b}", f"K_g {a}{b}") for a in "xyz" for b in "xyz"], "ppm", 1e-6),
+    ("accel_scale", "accelerometer scale factors k (residual to the prior)",
+     [(f"accel_scale_{a}", f"k_{a}") for a in "xyz"], "ppm", 1e-6),
     ("gyro_drift", "gyro drift (residual to the prior)",
      [("gyro_bias_x", "ε_x"), ("gyro_bias_y", "ε_y"), ("gyro_bias_z", "ε_z")], "°/h", DEG_H),
     ("accel_bias", "accelerometer bias (residual to the prior)",

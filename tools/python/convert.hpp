@@ -28,7 +28,7 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 py::array_t<double> take_array(std::vector<double>&& values, std::size_t rows, std::size_t cols);
 
 /// ImuParameters as a dict: gyro_bias (3,) rad/s, gyro_scale_misalignment (3,3), accel_bias (3,)
-/// m/s², the six installation angles (rad), lever_arm (3,3) m (row i: accelerometer x, y, z in s).
+/// m/s², accel_scale (3,) dimensionless, the six installation angles (rad), lever_arm (3,3) m (row i: accelerometer x, y, z in s).
 py::dict parameters_dict(const models::ImuParameters& p);
 /// NavState as a dict: t s, q_s_n (4,) wxyz, v_n (3,) ENU m/s, lat_rad, lon_rad, height_m.
 py::dict nav_state_dict(const nav::NavState& x);

@@ -24,6 +24,7 @@ py::dict parameters_dict(const models::ImuParameters& p) {
   d["gyro_bias"] = p.gyro_bias;
   d["gyro_scale_misalignment"] = p.gyro_scale_misalignment;
   d["accel_bias"] = p.accel_bias;
+  d["accel_scale"] = p.accel_scale;
   d["beta_ax"] = p.install.beta_ax;
   d["beta_ay"] = p.install.beta_ay;
   d["alpha_ax"] = p.install.alpha_ax;
