@@ -73,6 +73,7 @@ void expect_same_imu(const rins::models::ImuParameters& a, const rins::models::I
   expect_rel(a.gyro_bias, b.gyro_bias, w + ".gyro_bias");
   expect_rel(a.gyro_scale_misalignment, b.gyro_scale_misalignment, w + ".K_g");
   expect_rel(a.accel_bias, b.accel_bias, w + ".accel_bias");
+  expect_rel(a.accel_scale, b.accel_scale, w + ".accel_scale");
   const auto& ia = a.install;
   const auto& ib = b.install;
   const double va[] = {ia.beta_ax, ia.beta_ay, ia.alpha_ax, ia.alpha_ay, ia.delta_azx, ia.delta_azy};
@@ -317,6 +318,8 @@ TEST(Schema, ToYamlRoundTripsUnusualValues) {
                            {rins::rotation::Axis::Z, 3.0, 0.1, 0.2, 0.0}};
   s.sim.truth.gyro_scale_misalignment << 1e-6, -2e-5, 3.3e-7, 4e-6, 5e-6, -6e-6, 7e-6, 8e-6, 9e-6;
   s.sim.truth.accel_bias << 1e-300, -1e-4, 2.5e-3;
+  s.sim.truth.accel_scale << 3e-5, -5e-5, 8.000000001e-5;
+  s.prior.accel_scale << -1e-7, 0.0, 2e-6;
   s.prior.install.delta_azy = -3.14e-5;
   s.prior.lever_arm[2] << 0.0011, -0.0022, 0.0333;
   s.sim.noise.gyro_rate_random_walk = 1.7e-9;
@@ -422,6 +425,8 @@ std::vector<BadCase> bad_cases() {
            "must lie in [-100000, 100000] (up to 0.1 g), got 1e308"),
       edit("HugeLeverArm", "y: [0, 15, -10]", "y: [0, 15e9, -10]", "y: [0", "truth.accel.lever_arm_mm.y[1]",
            "must lie in [-1000, 1000]"),
+      edit("HugeAccelScale", "bias_ug: [50, -50, 50]", "bias_ug: [50, -50, 50]\n    scale_ppm: [30, -2e5, 80]",
+           "scale_ppm", "truth.accel.scale_ppm[1]", "must lie in [-100000, 100000] (up to 10 %), got -200000"),
       edit("HugeInstallation", "beta_ax: 14.5, beta_ay: -27.7", "beta_ax: 1e308, beta_ay: -27.7", "beta_ax: 1e308",
            "truth.accel.installation_arcsec.beta_ax", "must lie in [-3600, 3600]"),
       edit("TinyZuptSigma", "zupt_sigma_mm_s: 0.001", "zupt_sigma_mm_s: 1e-300", "zupt_sigma_mm_s",

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "filter/analysis/observability.hpp"
+#include "filter/layout_ops.hpp"
 #include "support/run_support.hpp"
 
 namespace rins::test {
@@ -56,6 +57,33 @@ TEST(Observability, DbetaUnobservableWhenXIsLockedObservableWithFlips) {
     if (i != L::lever_y.idx) {
       EXPECT_EQ(state(locked, i).klass(), Observability::Unobservable) << state(locked, i).name;
     }
+  }
+}
+
+// The accelerometer scale factors (layout full_scale) under the paper's and the 16-position scheme
+// (docs/DESIGN.md §3.2, Dynamics). At rest k_i adds k_i g (u_i·up) along u_i: the z axis is
+// vertical at every rest and flips, k_z g keeps its sign in n while ∇_z reverses, so k_z is
+// observable; the x axis stays horizontal (the flips about X come at θ_z = 0° or 180°) and never
+// sees g, so k_x is not observable; the y axis sweeps through the vertical in every flip about X
+// (k_y g ∫ sin²θ dt upwards, ≈ 3 s·g·k_y per 30°/s flip, 9 s·g·k_y per 10°/s one, against ZUPTs of
+// 0.1 mm/s), so k_y is observable too.
+TEST(Observability, AccelerometerScaleFactorsSeenWhereTheAxisMeetsGravity) {
+  using F = filter::FullScaleLayout;
+  for (const char* name : {"zhang2015", "sixteen-position"}) {
+    config::Scenario s = load_shipped(name);
+    s.filter.layout = filter::LayoutKind::FullScale;
+    const filter::ObservabilityResult r = filter::analyze_observability({s.sim, s.prior, s.filter});
+    EXPECT_EQ(r.health_failures, 0u);
+    ASSERT_EQ(r.states.size(), static_cast<std::size_t>(F::kCal));
+    const auto k = [&](int i) -> const filter::StateObservability& {
+      return r.states[static_cast<std::size_t>(filter::cal_index<F>(filter::Quantity::AccelScale, i))];
+    };
+    std::printf("[measured] %s, layout full_scale: sigma_T/sigma_0 of k_x %.3f (%s), k_y %.3f (%s), k_z %.3f (%s)\n",
+                name, k(0).ratio(), filter::to_string(k(0).klass()), k(1).ratio(), filter::to_string(k(1).klass()),
+                k(2).ratio(), filter::to_string(k(2).klass()));
+    EXPECT_EQ(k(0).klass(), Observability::Unobservable) << name;
+    EXPECT_EQ(k(1).klass(), Observability::Observable) << name;
+    EXPECT_EQ(k(2).klass(), Observability::Observable) << name;
   }
 }
 

@@ -234,6 +234,14 @@ rins_cli_test(cli_calibrate_model_does_not_fit 4 "rins: warning: the filter.s er
 rins_cli_test(cli_calibrate_full_layout_fits 0 "^model: fits \\(ZUPT NIS mean"
   calibrate --config config/zhang2015-full-size-effect.yaml --duration-s 1300 --no-smooth --no-fit
   --out ${RINS_CLI_OUT}/cal_full_layout)
+# layout full_scale (K_g and the accelerometer scale factors): the table has their rows, in ppm, and
+# states.csv and calibration.yaml (accel.scale_ppm) carry them
+rins_cli_test(cli_calibrate_full_scale_layout 0 "^accel_scale_z +0\\.000 +-?[0-9.]+ +[0-9.]+ +-?[0-9.]+ +ppm"
+  calibrate --layout full_scale --duration-s 1300 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_full_scale)
+set_tests_properties(cli_calibrate_full_scale_layout PROPERTIES FIXTURES_SETUP rins_cli_full_scale)
+add_test(NAME cli_calibrate_full_scale_layout_files
+  COMMAND bash -c "head -1 $0/states.csv | grep -q ',accel_scale_x,accel_scale_x_sigma,accel_scale_x_true,accel_scale_y,' && grep -q '^    scale_ppm: \\[' $0/calibration.yaml" ${RINS_CLI_OUT}/cal_full_scale)
+set_tests_properties(cli_calibrate_full_scale_layout_files PROPERTIES FIXTURES_REQUIRED rins_cli_full_scale)
 set_tests_properties(cli_calibrate_model_does_not_fit PROPERTIES FIXTURES_SETUP rins_cli_misfit)
 add_test(NAME cli_calibrate_model_does_not_fit_writes_everything
   COMMAND bash -c "for f in states.csv calibration.yaml nav_prior.csv nav_final.csv scenario.resolved.yaml; do test -s $0/$f || { echo missing $f; exit 1; }; done" ${RINS_CLI_OUT}/cal_model_misfit)

@@ -123,7 +123,8 @@ SensorOutputs sensor_outputs(const Truth& t) {
   SensorOutputs s;
   s.gyro = (Matrix3d::Identity() + t.imu.gyro_scale_misalignment) * t.w_is_s + t.imu.gyro_bias;
   for (int i = 0; i < 3; ++i)
-    s.accel[i] = U.row(i).dot(force_at(t.f_s, t.w_is_s, t.dw_is_s, t.imu.lever_arm[i])) + t.imu.accel_bias[i];
+    s.accel[i] = (1.0 + t.imu.accel_scale[i]) * U.row(i).dot(force_at(t.f_s, t.w_is_s, t.dw_is_s, t.imu.lever_arm[i])) +
+                 t.imu.accel_bias[i];
   return s;
 }
 
@@ -141,11 +142,11 @@ static models::ImuParameters compensation(const Truth& t, const StateVec& dx) {
   return c;
 }
 
-/// f̂ = Ĉ_a_s (f̃ − ∇̂ − [û_i·(ω̇×r̂_i + ω×(ω×r̂_i))]_i), with the true ω, ω̇ (encoders).
+/// f̂ = Ĉ_a_s ([(f̃_i − ∇̂_i)/(1 + k̂_i)]_i − [û_i·(ω̇×r̂_i + ω×(ω×r̂_i))]_i), with the true ω, ω̇ (encoders).
 static Vector3d compensated_force(const models::ImuParameters& c, const Vector3d& accel, const Vector3d& w,
                            const Vector3d& dw) {
   const Matrix3d U = models::installation_matrix(c.install);
-  Vector3d y = accel - c.accel_bias;
+  Vector3d y = (accel - c.accel_bias).cwiseQuotient(Vector3d::Ones() + c.accel_scale);
   for (int i = 0; i < 3; ++i) y[i] -= U.row(i).dot(force_at(Vector3d::Zero(), w, dw, c.lever_arm[i]));
   return U.inverse() * y;
 }
@@ -266,6 +267,10 @@ class StateSampler {
         *angle = signed_uniform(10.0, 60.0) * units::kArcsecToRad;
       for (Vector3d& r : t.imu.lever_arm) r = vector(0.01, 0.03);
     }
+    // accelerometer scale factors of 20–200 ppm where the layout has them (drawn last, so that
+    // the other layouts' truths are those without them)
+    if constexpr (filter::cal_index<L>(filter::Quantity::AccelScale, 0) >= 0)
+      for (int i = 0; i < 3; ++i) t.imu.accel_scale[i] = signed_uniform(20.0, 200.0) * 1e-6;
     return t;
   }
 
@@ -291,6 +296,7 @@ static StateVec base_steps() {
       case filter::Quantity::InstallAngle: step = 1e-6; break;
       case filter::Quantity::LeverArm: step = 1e-4; break;
       case filter::Quantity::GyroScale: step = 1e-6; break;
+      case filter::Quantity::AccelScale: step = 1e-6; break;
     }
     s[L::kNav + k] = step;
   }
@@ -406,6 +412,7 @@ static BlockStats check_against_nonlinear_model(unsigned seed, bool ideal_instal
 
 using Paper = Checks<filter::PaperLayout>;
 using Full = Checks<filter::FullGyroScaleLayout>;
+using FullScale = Checks<filter::FullScaleLayout>;
 
 TEST(ErrorModel, NonlinearModelIsAtRestAtZeroError) {
   Paper::StateSampler sampler(7);
@@ -436,6 +443,13 @@ TEST(ErrorModel, EveryBlockOfTheFullLayoutsFMatchesTheNonlinearModel) {
   Full::check_against_nonlinear_model(20150102u, false).print("full layout: analytic F vs nonlinear model");
 }
 
+// The full layout with K_g and the accelerometer scale factors k_i: every block of its F against the
+// same nonlinear model, with 20–200 ppm of K_g and of k in the truth (and so in the compensation
+// at δx = 0: the bias column carries 1/(1 + k̂_i)).
+TEST(ErrorModel, EveryBlockOfTheFullScaleLayoutsFMatchesTheNonlinearModel) {
+  FullScale::check_against_nonlinear_model(20150103u, false).print("full_scale layout: analytic F vs nonlinear model");
+}
+
 // Diagnostic companion of the test above (not a replacement): with all six installation angles
 // and all lever arms zero in the truth (so the compensation's Ĉ_a_s = I and r̂_x = 0 at δx = 0),
 // the terms continuous_F leaves out vanish, and every block must match. A failure above with a
@@ -443,6 +457,7 @@ TEST(ErrorModel, EveryBlockOfTheFullLayoutsFMatchesTheNonlinearModel) {
 TEST(ErrorModel, EveryBlockMatchesWhenTheInstallationIsIdeal) {
   Paper::check_against_nonlinear_model(42u, true).print("analytic F vs nonlinear model, ideal installation");
   Full::check_against_nonlinear_model(43u, true).print("full layout, ideal installation");
+  FullScale::check_against_nonlinear_model(44u, true).print("full_scale layout, ideal installation");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -561,6 +576,7 @@ TEST(ErrorModel, AccumulatedRotatingBlocksAreTheIntegralOfContinuousF) {
   check_accumulation<filter::PaperLayout>();
   check_accumulation<filter::FullLayout>();
   check_accumulation<filter::FullGyroScaleLayout>();
+  check_accumulation<filter::FullScaleLayout>();
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -65,7 +65,7 @@ bool exactly_symmetric(const Eigen::Matrix<double, N, N>& P) {
 
 template <class L>
 class StructuredPropagation : public ::testing::Test {};
-using Layouts = ::testing::Types<filter::PaperLayout, filter::FullLayout, filter::FullGyroScaleLayout>;
+using Layouts = ::testing::Types<filter::PaperLayout, filter::FullLayout, filter::FullGyroScaleLayout, filter::FullScaleLayout>;
 TYPED_TEST_SUITE(StructuredPropagation, Layouts);
 
 TYPED_TEST(StructuredPropagation, StepEqualsDenseTaylorFormulas) {
@@ -84,6 +84,7 @@ TYPED_TEST(StructuredPropagation, StepEqualsDenseTaylorFormulas) {
     cal.install.delta_azy = 5e-4;
     cal.gyro_scale_misalignment = random_matrix<3, 3>(rng, 1e-3);
     for (auto& r : cal.lever_arm) r = random_matrix<3, 1>(rng, 0.02);
+    if constexpr (L::kind == filter::LayoutKind::FullScale) cal.accel_scale = Eigen::Vector3d(3e-4, -5e-4, 8e-4);
     const filter::CompensationTerms comp = filter::compensation_terms(cal);
     const double dt = 0.05;
     for (int k = 0; k < 10; ++k) {
