@@ -249,6 +249,15 @@ PushStatus CalibrationFilterT<L>::step(const models::ImuSample& s, bool updates,
   const Eigen::Matrix3d K = nav::mean_lever_arm_matrix(m, dt);  // exact ∫K dt / dt over the interval
   p.K = &K;
   p.compensation = &comp_terms_;
+  // the scale-factor columns (layout full_scale): the specific force of O on a stationary base,
+  // not the measured one, whose noise along u_i is the noise of the velocity error along u_i
+  Eigen::Vector3d f_static;
+  if constexpr (cal_index<L>(Quantity::AccelScale, 0) >= 0) {
+    if (stationary_) {
+      f_static.noalias() = -(p.C_s_n.transpose() * earth_.g_n);
+      p.f_scale_s = &f_static;
+    }
+  }
   steps_.accumulate(p, dt);
   C_prev_ = C_now;
 

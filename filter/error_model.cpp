@@ -78,7 +78,8 @@ void RotatingBlocksT<L>::accumulate(const ErrorModelPoint& p, double dt) {
         // ŷ_i = (f̃_i − ∇̂_i)/(1 + k̂_i) − û_i·K r̂_i with f̃_i = (1 + k_i) û_i·(f + K r̂_i) + ∇̂_i at δx = 0:
         // ∂ŷ_i/∂k_i = û_i·(f + K r̂_i)/(1 + k̂_i)
         const std::size_t i = static_cast<std::size_t>(s.i);
-        const double f_at = c.C_s_a.row(s.i).dot(p.f_s + K * c.lever_arm[i]);
+        const Eigen::Vector3d& f = p.f_scale_s ? *p.f_scale_s : p.f_s;
+        const double f_at = c.C_s_a.row(s.i).dot(f + K * c.lever_arm[i]);
         cal.col(k).template tail<3>().noalias() += (dt * f_at * c.accel_gain_inv[s.i]) * CA.col(s.i);
         break;
       }

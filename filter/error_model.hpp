@@ -47,6 +47,11 @@ struct ErrorModelPoint {
   Eigen::Vector3d w_is_s = Eigen::Vector3d::Zero();   ///< inertial rate of s, rad/s
   Eigen::Vector3d dw_is_s = Eigen::Vector3d::Zero();  ///< its derivative, rad/s^2
   const CompensationTerms* compensation = nullptr;    ///< nullptr: ideal (identity, no arms)
+  /// The specific force at O in s (m/s^2) that the accelerometer scale-factor columns use;
+  /// nullptr: f_s. The filter gives the stationary base's −C_n^s g^n here: a column built from
+  /// the measured f_i carries the very noise that drives the velocity error along u_i, and the two
+  /// correlate (docs/DESIGN.md §3.2, accelerometer scale factors).
+  const Eigen::Vector3d* f_scale_s = nullptr;
   /// The lever-arm matrix to use, e.g. the interval mean of K(ω, ω̇) (nav::mean_lever_arm_matrix);
   /// nullptr: K(w_is_s, dw_is_s) at this instant.
   const Eigen::Matrix3d* K = nullptr;

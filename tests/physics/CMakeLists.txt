@@ -5,6 +5,7 @@ rins_add_test(test_servo_compensation test_servo_compensation.cpp)
 rins_add_test(test_engine test_engine.cpp LONG "Engine.ModelFitsThePapersModelOnEverySeed")
 rins_add_test(test_week_run test_week_run.cpp LONG "SevenDays.*")
 rins_add_test(test_full_layout test_full_layout.cpp LONG "FullLayout.*")
+rins_add_test(test_full_scale_layout test_full_scale_layout.cpp LONG "FullScaleLayout.FiveSeedsStayInsideTwoSigma")
 rins_add_test(test_alignment test_alignment.cpp LONG "AlignedCalibration.*")
 
 rins_label_quick(${CMAKE_CURRENT_SOURCE_DIR})
