@@ -426,7 +426,7 @@ std::vector<BadCase> bad_cases() {
       edit("HugeLeverArm", "y: [0, 15, -10]", "y: [0, 15e9, -10]", "y: [0", "truth.accel.lever_arm_mm.y[1]",
            "must lie in [-1000, 1000]"),
       edit("HugeAccelScale", "bias_ug: [50, -50, 50]", "bias_ug: [50, -50, 50]\n    scale_ppm: [30, -2e5, 80]",
-           "scale_ppm", "truth.accel.scale_ppm[1]", "must lie in [-100000, 100000] (up to 10 %), got -200000"),
+           "scale_ppm", "truth.accel.scale_ppm[1]", "must lie in [-100000, 100000] (up to 10 %), got -2e5"),
       edit("HugeInstallation", "beta_ax: 14.5, beta_ay: -27.7", "beta_ax: 1e308, beta_ay: -27.7", "beta_ax: 1e308",
            "truth.accel.installation_arcsec.beta_ax", "must lie in [-3600, 3600]"),
       edit("TinyZuptSigma", "zupt_sigma_mm_s: 0.001", "zupt_sigma_mm_s: 1e-300", "zupt_sigma_mm_s",

@@ -108,6 +108,11 @@ TEST(FullScaleLayout, FindsTheObservableAccelerometerScaleFactors) {
   std::printf("[measured] states short of their target:");
   for (const std::string& n : short_of_target) std::printf(" %s", n.c_str());
   std::printf("\n");
+  // those of the full layout (test_full_layout.cpp: accel_bias_x, delta_azx, lever_x_x) and the
+  // installation angles K_g blurs (docs/VALIDATION.md, observability of full_gyro_scale: a rotation
+  // of the gyro triad against the accelerometers looks like the installation angles under this scheme)
+  EXPECT_EQ(short_of_target, (std::vector<std::string>{"accel_bias_x", "dbeta_ax", "dbeta_ay", "alpha_ax", "alpha_ay",
+                                                        "delta_azx", "delta_azy", "lever_x_x"}));
   // the scale factors: k_y and k_z determined (σ_T/σ₀ < 0.1) and within 3σ, k_x not determined
   for (int a = 0; a < 3; ++a) {
     const int i = k_index(a);

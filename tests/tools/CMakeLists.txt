@@ -258,7 +258,7 @@ rins_cli_test(cli_tune_start_scale_bound 2 "rins: error: --start-scale: must lie
 rins_cli_test(cli_consistency_epoch_below_sample 2
   "rins: error: consistency: the epoch 1e-07 s is shorter than the sample interval 0.05 s"
   consistency --epoch-s 1e-7 --out ${RINS_CLI_OUT}/cons_epoch)
-rins_cli_test(cli_consistency_memory_estimate 2 "rins: error: consistency: 100000 runs of 3600 s at epochs of 0.05 s would keep 1447.2 GB of traces"
+rins_cli_test(cli_consistency_memory_estimate 2 "rins: error: consistency: 100000 runs of 3600 s at epochs of 0.05 s would keep 1562.4 GB of traces"
   consistency --epoch-s 0.05 --runs 100000 --out ${RINS_CLI_OUT}/cons_memory)
 rins_cli_test(cli_duration_bound 2 "rins: error: --duration-s: must lie in \\(0, 2678400\\], got 1e308"
   simulate --duration-s 1e308 --out ${RINS_CLI_OUT}/sim_1e308)
