@@ -47,17 +47,6 @@ void add_product(Out&& out, const X& x, const Y& y) {
     out.col(j) = c;
   }
 }
-// out.col(j) += Σ_k x.col(k) y(j, k), i.e. out += x yᵀ
-template <class Out, class X, class Y>
-void add_product_transposed(Out&& out, const X& x, const Y& y) {
-  using Column = Eigen::Matrix<double, X::RowsAtCompileTime, 1>;
-  static_assert(int(X::ColsAtCompileTime) == int(Y::ColsAtCompileTime) && int(Y::RowsAtCompileTime) == int(std::remove_cvref_t<Out>::ColsAtCompileTime));
-  for (int j = 0; j < Y::RowsAtCompileTime; ++j) {
-    Column c = out.col(j);
-    for (int k = 0; k < X::ColsAtCompileTime; ++k) c += x.col(k) * y(j, k);
-    out.col(j) = c;
-  }
-}
 }  // namespace
 
 template <class L>
@@ -83,8 +72,8 @@ void ErrorStepBuilderT<L>::build(const models::earth::Local& e, const Eigen::Vec
   s.AQ_top = A * s.q.asDiagonal();
   // A diag(q) Aᵀ = A_nn diag(q_n) A_nnᵀ + [G; V; 0] diag(q_c) [G; V; 0]ᵀ
   s.AQA.setZero();
-  add_product_transposed(s.AQA, s.AQ_top.template leftCols<Nn>(), A_nn);
-  add_product_transposed(s.AQA.template topLeftCorner<6, 6>(), s.AQ_top.template block<6, Nc>(0, Nn), GV);
+  add_product(s.AQA, s.AQ_top.template leftCols<Nn>(), A_nn.transpose());
+  add_product(s.AQA.template topLeftCorner<6, 6>(), s.AQ_top.template block<6, Nc>(0, Nn), GV.transpose());
   s.t = t;
   s.dt = elapsed_;
   rot_.set_zero();

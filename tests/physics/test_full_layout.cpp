@@ -32,44 +32,6 @@ namespace {
 
 using L = filter::FullLayout;
 
-struct FullRun {
-  filter::EstimateT<L> first, final;
-  filter::StateMatrix<L> P;
-  filter::FilterStats stats;
-  models::TruthState truth;
-};
-
-FullRun run_full(const config::Scenario& s) {
-  models::Simulator sim(s.sim);
-  filter::CalibrationFilterT<L> f(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
-  FullRun r;
-  r.first = f.estimate();
-  models::ImuSample sample;
-  while (sim.next(sample, r.truth)) filter::push_or_throw(f, sample);
-  r.final = f.estimate();
-  r.P = f.covariance();
-  r.stats = f.stats();
-  return r;
-}
-
-/// estimate − truth of every calibration state (SI, layout order); the biases against the
-/// truth's current total (bias instability included).
-filter::CalibrationVectorT<L> errors(const FullRun& r, const models::ImuParameters& truth) {
-  models::ImuParameters t = truth;
-  t.gyro_bias = r.truth.gyro_bias_s;
-  t.accel_bias = r.truth.accel_bias_s;
-  return filter::parameters_of<L>(r.final.calibration) - filter::parameters_of<L>(t);
-}
-
-double target_of(const filter::CalState& c) {
-  switch (c.q) {
-    case filter::Quantity::InstallAngle: return (c.i < 2 ? 0.1 : 1.0) * units::kArcsecToRad;
-    case filter::Quantity::LeverArm: return 0.3 * units::kMmToM;
-    case filter::Quantity::AccelBias: return 1.0 * units::kMicroGToMPerS2;
-    default: return 0.0;  // gyro drift: no target in the issue
-  }
-}
-
 config::Scenario full_size_effect() {
   config::Scenario s = load_shipped("zhang2015-full-size-effect");
   EXPECT_EQ(s.filter.layout, filter::LayoutKind::Full);
@@ -78,8 +40,8 @@ config::Scenario full_size_effect() {
 
 TEST(FullLayout, MeetsTheTargetsOnTheFullSizeEffect) {
   const config::Scenario s = full_size_effect();
-  const FullRun r = run_full(s);
-  const auto err = errors(r, s.sim.truth);
+  const LayoutRun<L> r = run_layout<L>(s);
+  const auto err = layout_errors(r, s.sim.truth);
   const double gated = static_cast<double>(r.stats.zupt_rejected) /
                        static_cast<double>(r.stats.zupt_rejected + r.stats.zupt_accepted);
   std::printf("[measured] full layout on the full size effect, 1 h: %.3f %% of ZUPTs gated; state, error, sigma, "
@@ -92,7 +54,7 @@ TEST(FullLayout, MeetsTheTargetsOnTheFullSizeEffect) {
     const int i = L::kNav + k;
     const std::string name(L::state_names[static_cast<std::size_t>(i)]);
     const double ratio = r.final.sigma[i] / r.first.sigma[i];
-    const double target = target_of(c);
+    const double target = full_size_target(c);
     const bool observable = ratio < filter::kObservableRatio;
     const bool reachable = r.final.sigma[i] <= target;
     if (target > 0.0 && observable && !reachable) unreachable.push_back(name);
@@ -117,8 +79,8 @@ TEST(FullLayout, TwentySeedsStayInsideTwoSigma) {
   int inside = 0, total = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     s.sim.seed = seed;
-    const FullRun r = run_full(s);
-    const auto err = errors(r, s.sim.truth);
+    const LayoutRun<L> r = run_layout<L>(s);
+    const auto err = layout_errors(r, s.sim.truth);
     for (int k = 0; k < L::kCal; ++k, ++total) inside += std::abs(err[k]) <= 2.0 * r.final.sigma[L::kNav + k];
   }
   std::printf("[measured] full layout, 20 seeds: %d of %d calibration-state errors inside 2 sigma (%.1f %%)\n", inside,
@@ -137,8 +99,8 @@ TEST(FullLayout, PaperScenarioMeetsTodaysTargetsAndFitsOnEverySeed) {
   int inside = 0, total = 0;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     s.sim.seed = seed;
-    const FullRun r = run_full(s);
-    const auto err = errors(r, s.sim.truth);
+    const LayoutRun<L> r = run_layout<L>(s);
+    const auto err = layout_errors(r, s.sim.truth);
     const filter::ModelVerdict v = filter::model_verdict(r.stats, s.filter.gate_chi2);
     std::printf("[measured] zhang2015 under layout full, seed %llu: model %s, NIS mean %.4f (band %.4f..%.4f), "
                 "%.3f %% gated\n",

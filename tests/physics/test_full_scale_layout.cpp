@@ -27,43 +27,6 @@ namespace {
 
 using L = filter::FullScaleLayout;
 
-struct ScaleRun {
-  filter::EstimateT<L> first, final;
-  filter::FilterStats stats;
-  models::TruthState truth;
-};
-
-ScaleRun run_scale(const config::Scenario& s) {
-  models::Simulator sim(s.sim);
-  filter::CalibrationFilterT<L> f(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
-  ScaleRun r;
-  r.first = f.estimate();
-  models::ImuSample sample;
-  while (sim.next(sample, r.truth)) filter::push_or_throw(f, sample);
-  r.final = f.estimate();
-  r.stats = f.stats();
-  return r;
-}
-
-/// estimate − truth of every calibration state (SI, layout order); the biases against the
-/// truth's current total (bias instability included).
-filter::CalibrationVectorT<L> errors(const ScaleRun& r, const models::ImuParameters& truth) {
-  models::ImuParameters t = truth;
-  t.gyro_bias = r.truth.gyro_bias_s;
-  t.accel_bias = r.truth.accel_bias_s;
-  return filter::parameters_of<L>(r.final.calibration) - filter::parameters_of<L>(t);
-}
-
-/// The targets (tests/physics/test_full_layout.cpp); 0: none.
-double target_of(const filter::CalState& c) {
-  switch (c.q) {
-    case filter::Quantity::InstallAngle: return (c.i < 2 ? 0.1 : 1.0) * units::kArcsecToRad;
-    case filter::Quantity::LeverArm: return 0.3 * units::kMmToM;
-    case filter::Quantity::AccelBias: return 1.0 * units::kMicroGToMPerS2;
-    default: return 0.0;
-  }
-}
-
 /// The full size effect, plus K_g (20–80 ppm, every entry) and k = (30, −50, 80) ppm in the truth.
 config::Scenario scale_scenario() {
   config::Scenario s = load_shipped("zhang2015-full-size-effect");
@@ -77,8 +40,8 @@ int k_index(int i) { return L::kNav + filter::cal_index<L>(filter::Quantity::Acc
 
 TEST(FullScaleLayout, FindsTheObservableAccelerometerScaleFactors) {
   const config::Scenario s = scale_scenario();
-  const ScaleRun r = run_scale(s);
-  const auto err = errors(r, s.sim.truth);
+  const LayoutRun<L> r = run_layout<L>(s);
+  const auto err = layout_errors(r, s.sim.truth);
   const filter::ModelVerdict v = filter::model_verdict(r.stats, s.filter.gate_chi2);
   std::printf("[measured] full_scale on the full size effect + K_g + k, 1 h: model %s (NIS mean %.4f, band "
               "%.4f..%.4f, %.3f %% gated); state, error, sigma, sigma_T/sigma_0, target\n",
@@ -91,7 +54,7 @@ TEST(FullScaleLayout, FindsTheObservableAccelerometerScaleFactors) {
     const int i = L::kNav + k;
     const std::string name(L::state_names[static_cast<std::size_t>(i)]);
     const double ratio = r.final.sigma[i] / r.first.sigma[i];
-    const double target = target_of(c);
+    const double target = full_size_target(c);
     const bool observable = ratio < filter::kObservableRatio;
     const bool reachable = r.final.sigma[i] <= target;
     if (target > 0.0 && !(observable && reachable)) short_of_target.push_back(name);
@@ -133,8 +96,8 @@ TEST(FullScaleLayout, FiveSeedsStayInsideTwoSigma) {
   int inside = 0, total = 0, k_inside = 0, k_total = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     s.sim.seed = seed;
-    const ScaleRun r = run_scale(s);
-    const auto err = errors(r, s.sim.truth);
+    const LayoutRun<L> r = run_layout<L>(s);
+    const auto err = layout_errors(r, s.sim.truth);
     EXPECT_EQ(r.stats.health_failures, 0u) << "seed " << seed;
     for (int k = 0; k < L::kCal; ++k, ++total) inside += std::abs(err[k]) <= 2.0 * r.final.sigma[L::kNav + k];
     for (int a = 0; a < 3; ++a, ++k_total) {

@@ -12,6 +12,7 @@
 
 #include "config/scenario.hpp"
 #include "filter/calibration_filter.hpp"
+#include "filter/layout_ops.hpp"
 #include "models/geodesy.hpp"
 #include "models/simulator.hpp"
 #include "nav/alignment.hpp"
@@ -218,4 +219,50 @@ inline VelocitySignatures velocity_signatures(const config::Scenario& s, double 
   return out;
 }
 
+/// A whole run of the layout-L filter over the scenario's simulation: the estimate at the start
+/// and at the end, the final covariance, the statistics and the last truth sample.
+template <class L>
+struct LayoutRun {
+  filter::EstimateT<L> first, final;
+  filter::StateMatrix<L> P;
+  filter::FilterStats stats;
+  models::TruthState truth;
+};
+
+template <class L>
+LayoutRun<L> run_layout(const config::Scenario& s) {
+  models::Simulator sim(s.sim);
+  filter::CalibrationFilterT<L> f(s.filter, initial_state(s, sim), sim.initial_sample(), s.prior, s.sim.site.position);
+  LayoutRun<L> r;
+  r.first = f.estimate();
+  models::ImuSample sample;
+  while (sim.next(sample, r.truth)) filter::push_or_throw(f, sample);
+  r.final = f.estimate();
+  r.P = f.covariance();
+  r.stats = f.stats();
+  return r;
+}
+
+/// estimate − truth of every calibration state of L (SI, layout order); the biases against the
+/// truth's current total (bias instability included).
+template <class L>
+filter::CalibrationVectorT<L> layout_errors(const LayoutRun<L>& r, const models::ImuParameters& truth) {
+  models::ImuParameters t = truth;
+  t.gyro_bias = r.truth.gyro_bias_s;
+  t.accel_bias = r.truth.accel_bias_s;
+  return filter::parameters_of<L>(r.final.calibration) - filter::parameters_of<L>(t);
+}
+
+/// Issue 9's accuracy target of a calibration state on the full-size scenario, SI; 0: none (gyro
+/// drift, scale factors).
+inline double full_size_target(const filter::CalState& c) {
+  switch (c.q) {
+    case filter::Quantity::InstallAngle: return (c.i < 2 ? 0.1 : 1.0) * units::kArcsecToRad;
+    case filter::Quantity::LeverArm: return 0.3 * units::kMmToM;
+    case filter::Quantity::AccelBias: return 1.0 * units::kMicroGToMPerS2;
+    default: return 0.0;
+  }
+}
+
 }  // namespace rins::test
+
