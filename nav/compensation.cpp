@@ -1,43 +1,38 @@
 #include "nav/compensation.hpp"
 
+#include <cmath>
+
 #include "rotation/kinematics.hpp"
 
 namespace rins::nav {
 
 IntervalMotion interval_motion(const rotation::EncoderRates& enc, const Eigen::Vector3d& w_ie_s) {
   IntervalMotion m;
+  const double dt = enc.dt;
+  // the inner angle θ_z at the points of the interval as offsets from its end, whose sin and cos
+  // are evaluated once (rotation::sincos_offset)
+  const rotation::SinCos z_end{std::sin(enc.at_end.theta_z), std::cos(enc.at_end.theta_z)};
+  const double dz = -enc.mean_rate_z * dt;  // θ_z at the start of the interval minus θ_z at its end
   // gimbal rate in s depends on theta_z: evaluate the mean at the interval's middle
-  rotation::GimbalState g;
-  g.theta_z = enc.at_end.theta_z - 0.5 * enc.mean_rate_z * enc.dt;
-  g.rate_x = enc.mean_rate_x;
-  g.rate_z = enc.mean_rate_z;
-  m.w_mean = rotation::w_bs_s(g) + w_ie_s;
-  g.theta_z = enc.at_end.theta_z - enc.mean_rate_z * enc.dt;
-  g.rate_x = enc.cubic_rate_x_start;
-  g.rate_z = enc.cubic_rate_z_start;
-  m.w_start = rotation::w_bs_s(g) + w_ie_s;
-  rotation::GimbalState e = enc.at_end;
-  e.rate_x = enc.cubic_rate_x;
-  e.rate_z = enc.cubic_rate_z;
-  m.w_end = rotation::w_bs_s(e) + w_ie_s;
+  m.w_mean = rotation::w_bs_s(rotation::sincos_offset(z_end, 0.5 * dz), enc.mean_rate_x, enc.mean_rate_z) + w_ie_s;
+  m.w_start = rotation::w_bs_s(rotation::sincos_offset(z_end, dz), enc.cubic_rate_x_start, enc.cubic_rate_z_start) + w_ie_s;
+  m.w_end = rotation::w_bs_s(z_end, enc.cubic_rate_x, enc.cubic_rate_z) + w_ie_s;
 
   // ∫ ω ωᵀ over the interval along the Hermite cubic of each gimbal angle (s ∈ [0, 1])
   constexpr double kX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
   constexpr double kW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
-  const double dt = enc.dt;
-  const double x0 = enc.at_end.theta_x - enc.mean_rate_x * dt, x1 = enc.at_end.theta_x;
-  const double z0 = enc.at_end.theta_z - enc.mean_rate_z * dt, z1 = enc.at_end.theta_z;
+  const double dx = -enc.mean_rate_x * dt;  // θ_x at the start minus θ_x at the end
   const double rx0 = enc.cubic_rate_x_start, rx1 = enc.cubic_rate_x, rz0 = enc.cubic_rate_z_start, rz1 = enc.cubic_rate_z;
   m.ww_mean.setZero();
   for (int q = 0; q < 4; ++q) {
     const double s = 0.5 * (1.0 + kX[q]), s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -6 * s2 + 6 * s, d11 = 3 * s2 - 2 * s;
-    rotation::GimbalState gq;
-    gq.theta_z = h00 * z0 + h10 * dt * rz0 + h01 * z1 + h11 * dt * rz1;
-    gq.rate_x = dt > 0.0 ? (d00 * x0 + d01 * x1) / dt + d10 * rx0 + d11 * rx1 : rx1;
-    gq.rate_z = dt > 0.0 ? (d00 * z0 + d01 * z1) / dt + d10 * rz0 + d11 * rz1 : rz1;
-    const Eigen::Vector3d w = rotation::w_bs_s(gq) + w_ie_s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h11 = s3 - s2;
+    const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d11 = 3 * s2 - 2 * s;
+    // the cubic relative to its end value (h00 + h01 = 1, d00 + d01 = 0)
+    const double z_q = h00 * dz + h10 * dt * rz0 + h11 * dt * rz1;
+    const double rate_x = dt > 0.0 ? d00 * dx / dt + d10 * rx0 + d11 * rx1 : rx1;
+    const double rate_z = dt > 0.0 ? d00 * dz / dt + d10 * rz0 + d11 * rz1 : rz1;
+    const Eigen::Vector3d w = rotation::w_bs_s(rotation::sincos_offset(z_end, z_q), rate_x, rate_z) + w_ie_s;
     m.ww_mean.noalias() += (0.5 * kW[q]) * (w * w.transpose());
   }
   return m;

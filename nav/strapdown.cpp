@@ -30,6 +30,24 @@ void Strapdown::refresh_earth() {
   rn_ = models::earth::radius_transverse(lat);
   g_n_ = models::earth::gravity_n(lat, h);
   w_ie_n_ = models::earth::w_ie_n(lat);
+  sin_lat_ = std::sin(lat);
+  cos_lat_ = std::cos(lat);
+}
+
+// tan and cos of a latitude near the cached one, from the cache's sin and cos by the angle-sum
+// formula with sin and cos of the offset to second order: the offset is below 1e-6 rad between
+// refreshes (the cache follows 1e-9 rad), so the terms left out are below 2e-19
+double Strapdown::tan_lat(double lat) const {
+  const double d = lat - cached_lat_;
+  if (!(std::abs(d) < 1e-6)) return std::tan(lat);
+  const double sd = d, cd = 1.0 - 0.5 * d * d;
+  return (sin_lat_ * cd + cos_lat_ * sd) / (cos_lat_ * cd - sin_lat_ * sd);
+}
+
+double Strapdown::cos_lat(double lat) const {
+  const double d = lat - cached_lat_;
+  if (!(std::abs(d) < 1e-6)) return std::cos(lat);
+  return cos_lat_ * (1.0 - 0.5 * d * d) - sin_lat_ * d;
 }
 
 Eigen::Vector3d Strapdown::w_ie_s() const { return state_.q_s_n.conjugate() * w_ie_n_; }
@@ -43,7 +61,7 @@ void Strapdown::update(const CompensatedIncrement& inc) {
   // velocity and rates at the middle of the interval (linear extrapolation)
   const Eigen::Vector3d v_mid = state_.v_n + 0.5 * (state_.v_n - prev_v_n_);
   const Eigen::Vector3d w_en = Eigen::Vector3d(-v_mid.y() / (rm_ + h), v_mid.x() / (rn_ + h),
-                                               v_mid.x() * std::tan(lat) / (rn_ + h));
+                                               v_mid.x() * tan_lat(lat) / (rn_ + h));
   const Eigen::Vector3d zeta = (w_ie_n_ + w_en) * dt;  // rotation of n over the interval
 
   // rotation vector of s over the interval: two-sample coning
@@ -77,7 +95,7 @@ void Strapdown::update(const CompensatedIncrement& inc) {
   const double h_mid = 0.5 * (h + state_.position.height_m);
   state_.position.lat_rad = lat + v_avg.y() / (rm_ + h_mid) * dt;
   const double lat_mid = 0.5 * (lat + state_.position.lat_rad);
-  state_.position.lon_rad += v_avg.x() / ((rn_ + h_mid) * std::cos(lat_mid)) * dt;
+  state_.position.lon_rad += v_avg.x() / ((rn_ + h_mid) * cos_lat(lat_mid)) * dt;
 
   prev_v_n_ = v_old;
   state_.v_n = v_new;
@@ -107,6 +125,8 @@ void Strapdown::restore(const Snapshot& s) {
   rn_ = s.rn;
   g_n_ = s.g_n;
   w_ie_n_ = s.w_ie_n;
+  sin_lat_ = std::sin(cached_lat_);  // derived from the cache, as refresh_earth() does
+  cos_lat_ = std::cos(cached_lat_);
   k1_ = s.k1;
   k2_ = s.k2;
 }

@@ -63,6 +63,8 @@ class Strapdown {
 
  private:
   void refresh_earth();
+  double tan_lat(double lat) const;  ///< tan and cos of a latitude near the cached one
+  double cos_lat(double lat) const;
 
   NavState state_;
   VerticalChannel vertical_;
@@ -75,6 +77,7 @@ class Strapdown {
   double cached_lat_ = 1e9, cached_h_ = 1e9;
   double rm_ = 0.0, rn_ = 0.0;
   Eigen::Vector3d g_n_ = Eigen::Vector3d::Zero(), w_ie_n_ = Eigen::Vector3d::Zero();
+  double sin_lat_ = 0.0, cos_lat_ = 1.0;
   double k1_ = 0.0, k2_ = 0.0;
 };
 

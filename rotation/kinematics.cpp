@@ -43,14 +43,33 @@ Eigen::Matrix3d rotvec_to_matrix(const Eigen::Vector3d& phi) {
 }
 
 Eigen::Quaterniond rotvec_to_quat(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  if (a < 1e-8) {
-    // series to well below double precision for a < 1e-8
-    const Eigen::Vector3d v = 0.5 * phi * (1.0 - a * a / 24.0);
-    return Eigen::Quaterniond(1.0 - a * a / 8.0, v.x(), v.y(), v.z());
+  const double a2 = phi.squaredNorm();
+  if (a2 < 0.01) {
+    // x = a/2 < 0.05: cos x and sin(x)/x through x^8; the first terms left out, x^10/10! and
+    // x^10/11!, are below 3e-20
+    const double x2 = 0.25 * a2;
+    const double c = 1.0 + x2 * (-1.0 / 2.0 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0))));
+    const double sinc = 1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362880.0))));
+    const Eigen::Vector3d v = (0.5 * sinc) * phi;
+    return Eigen::Quaterniond(c, v.x(), v.y(), v.z());
   }
+  const double a = std::sqrt(a2);
   const Eigen::Vector3d v = std::sin(0.5 * a) / a * phi;
   return Eigen::Quaterniond(std::cos(0.5 * a), v.x(), v.y(), v.z());
+}
+
+SinCos sincos_offset(const SinCos& a, double d) {
+  double sd, cd;
+  if (std::abs(d) < 0.1) {
+    // through d^9 and d^10; the first terms left out, d^11/11! and d^12/12!, are below 3e-19
+    const double d2 = d * d;
+    sd = d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)))));
+    cd = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0 + d2 * (-1.0 / 3628800.0)))));
+  } else {
+    sd = std::sin(d);
+    cd = std::cos(d);
+  }
+  return {a.s * cd + a.c * sd, a.c * cd - a.s * sd};
 }
 
 Eigen::Vector3d quat_to_rotvec(const Eigen::Quaterniond& q_in) {

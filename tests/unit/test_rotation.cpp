@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -119,6 +121,34 @@ TEST(Kinematics, RotationVectorRoundTrip) {
   }
   const Eigen::Vector3d tiny(1e-10, -2e-10, 3e-10);
   EXPECT_LT((quat_to_rotvec(rotvec_to_quat(tiny)) - tiny).norm(), 1e-24);
+}
+
+// The series inside rotvec_to_quat (angles below 0.1 rad) and sincos_offset (offsets below 0.1
+// rad) against libm in long double, on both sides of the switch to libm and at large angles.
+TEST(Kinematics, SeriesAgreeWithLibmToDoublePrecision) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double scales[] = {1e-12, 1e-6, 1e-3, 0.02, 0.0999, 0.1001, 0.5};
+  double worst_q = 0.0, worst_sc = 0.0;
+  for (const double scale : scales)
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d phi = scale * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+      const long double a = std::sqrt(static_cast<long double>(phi.squaredNorm()));
+      const long double ws = a > 0 ? std::sin(a / 2) / a : 0.5L;
+      const Eigen::Quaterniond q = rotvec_to_quat(phi);
+      double e = std::abs(static_cast<double>(q.w() - std::cos(a / 2)));
+      for (int i = 0; i < 3; ++i) e = std::max(e, std::abs(static_cast<double>(q.vec()[i] - ws * phi[i])));
+      worst_q = std::max(worst_q, e);
+
+      const double base = 1e3 * unit(rng), d = scale * unit(rng);
+      const SinCos sc = sincos_offset(SinCos{std::sin(base), std::cos(base)}, d);
+      const long double t = static_cast<long double>(base) + d;
+      worst_sc = std::max({worst_sc, std::abs(static_cast<double>(sc.s - std::sin(t))),
+                           std::abs(static_cast<double>(sc.c - std::cos(t)))});
+    }
+  std::printf("[measured] worst |error|: rotvec_to_quat %.2e, sincos_offset %.2e\n", worst_q, worst_sc);
+  EXPECT_LT(worst_q, 4e-16);   // a few units in the last place of numbers up to 1
+  EXPECT_LT(worst_sc, 4e-16);
 }
 
 // Target 5: encoder-derived rates and accelerations against the profile
