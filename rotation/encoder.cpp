@@ -14,24 +14,29 @@ double wrap_pi(double a) {
   return r;
 }
 
-double end_derivative(const double* t, const double* y, int n) {
+namespace {
+// The weights of end_derivative: the derivative is Σ w_i y_i (w has n entries).
+void end_derivative_weights(const double* t, int n, double* w) {
   const int l = n - 1;
-  double d = 0.0;
-  for (int j = 0; j < n; ++j) {
-    if (j == l) {
-      double sum = 0.0;
-      for (int m = 0; m < l; ++m) sum += 1.0 / (t[l] - t[m]);
-      d += y[l] * sum;
-      continue;
-    }
+  w[l] = 0.0;
+  for (int m = 0; m < l; ++m) w[l] += 1.0 / (t[l] - t[m]);
+  for (int j = 0; j < l; ++j) {
     double num = 1.0, den = 1.0;
     for (int m = 0; m < n; ++m) {
       if (m == j) continue;
       den *= t[j] - t[m];
       if (m != l) num *= t[l] - t[m];
     }
-    d += y[j] * num / den;
+    w[j] = num / den;
   }
+}
+}  // namespace
+
+double end_derivative(const double* t, const double* y, int n) {
+  double w[4];
+  end_derivative_weights(t, n, w);
+  double d = 0.0;
+  for (int j = 0; j < n; ++j) d += w[j] * y[j];
   return d;
 }
 
@@ -94,14 +99,19 @@ bool EncoderDifferentiator::push(double t, double enc_x, double enc_z, EncoderRa
   nh_ = std::min(nh_ + 1, 4);
   {
     const int off = 4 - nh_;
-    double tt[4], yx[4], yz[4];
+    double tt[4] = {}, yx[4] = {}, yz[4] = {};
     for (int i = 0; i < nh_; ++i) {
       tt[i] = ht_[off + i] - t;
       yx[i] = hx_[off + i] - ux;
       yz[i] = hz_[off + i] - uz;
     }
-    out.cubic_rate_x = end_derivative(tt, yx, nh_);
-    out.cubic_rate_z = end_derivative(tt, yz, nh_);
+    double w[4];  // the same nodes for both gimbals
+    end_derivative_weights(tt, nh_, w);
+    out.cubic_rate_x = out.cubic_rate_z = 0.0;
+    for (int i = 0; i < nh_; ++i) {
+      out.cubic_rate_x += w[i] * yx[i];
+      out.cubic_rate_z += w[i] * yz[i];
+    }
     out.cubic_rate_x_start = nh_ == 2 ? out.cubic_rate_x : cx_end_;
     out.cubic_rate_z_start = nh_ == 2 ? out.cubic_rate_z : cz_end_;
     cx_end_ = out.cubic_rate_x;
