@@ -116,6 +116,16 @@ struct FullLayout : NavigationAndBiasBlocks {
       {Quantity::LeverArm, 2, 1}, {Quantity::LeverArm, 2, 2}}};
 };
 
+/// `base` followed by `extra`: the state names and calibration states of a layout that appends a
+/// sub-block to another.
+template <class T, std::size_t N, std::size_t M>
+constexpr std::array<T, N + M> appended(const std::array<T, N>& base, const std::array<T, M>& extra) {
+  std::array<T, N + M> out{};
+  for (std::size_t k = 0; k < N; ++k) out[k] = base[k];
+  for (std::size_t k = 0; k < M; ++k) out[N + k] = extra[k];
+  return out;
+}
+
 /// The full layout with the gyro scale-factor/misalignment sub-block K_g added after it (the
 /// blocks of FullLayout are inherited, at the same offsets).
 struct FullGyroScaleLayout : FullLayout {
@@ -130,21 +140,15 @@ struct FullGyroScaleLayout : FullLayout {
   static constexpr int kSize = gyro_scale.end();
   static constexpr int kNav = pos.end();
   static constexpr int kCal = kSize - kNav;
-  static constexpr std::array<std::string_view, kSize> state_names = [] {
-    std::array<std::string_view, kSize> n{};
-    for (int k = 0; k < FullLayout::kSize; ++k) n[static_cast<std::size_t>(k)] = FullLayout::state_names[static_cast<std::size_t>(k)];
-    constexpr std::array<std::string_view, 9> kg{"gyro_scale_xx", "gyro_scale_xy", "gyro_scale_xz",
-                                                 "gyro_scale_yx", "gyro_scale_yy", "gyro_scale_yz",
-                                                 "gyro_scale_zx", "gyro_scale_zy", "gyro_scale_zz"};
-    for (int k = 0; k < 9; ++k) n[static_cast<std::size_t>(FullLayout::kSize + k)] = kg[static_cast<std::size_t>(k)];
-    return n;
-  }();
-  static constexpr std::array<CalState, kCal> cal_states = [] {
-    std::array<CalState, kCal> c{};
-    for (int k = 0; k < FullLayout::kCal; ++k) c[static_cast<std::size_t>(k)] = FullLayout::cal_states[static_cast<std::size_t>(k)];
-    for (int k = 0; k < 9; ++k) c[static_cast<std::size_t>(FullLayout::kCal + k)] = {Quantity::GyroScale, k / 3, k % 3};
+  static constexpr std::array<std::string_view, kSize> state_names = appended(
+      FullLayout::state_names, std::array<std::string_view, 9>{"gyro_scale_xx", "gyro_scale_xy", "gyro_scale_xz",
+                                                               "gyro_scale_yx", "gyro_scale_yy", "gyro_scale_yz",
+                                                               "gyro_scale_zx", "gyro_scale_zy", "gyro_scale_zz"});
+  static constexpr std::array<CalState, kCal> cal_states = appended(FullLayout::cal_states, [] {
+    std::array<CalState, 9> c{};
+    for (int k = 0; k < 9; ++k) c[static_cast<std::size_t>(k)] = {Quantity::GyroScale, k / 3, k % 3};
     return c;
-  }();
+  }());
 };
 
 /// full_gyro_scale with the accelerometer scale-factor sub-block k = (k_x, k_y, k_z) added after it
@@ -162,21 +166,11 @@ struct FullScaleLayout : FullGyroScaleLayout {
   static constexpr int kSize = accel_scale.end();
   static constexpr int kNav = pos.end();
   static constexpr int kCal = kSize - kNav;
-  static constexpr std::array<std::string_view, kSize> state_names = [] {
-    std::array<std::string_view, kSize> n{};
-    for (int k = 0; k < FullGyroScaleLayout::kSize; ++k)
-      n[static_cast<std::size_t>(k)] = FullGyroScaleLayout::state_names[static_cast<std::size_t>(k)];
-    constexpr std::array<std::string_view, 3> ka{"accel_scale_x", "accel_scale_y", "accel_scale_z"};
-    for (int k = 0; k < 3; ++k) n[static_cast<std::size_t>(FullGyroScaleLayout::kSize + k)] = ka[static_cast<std::size_t>(k)];
-    return n;
-  }();
-  static constexpr std::array<CalState, kCal> cal_states = [] {
-    std::array<CalState, kCal> c{};
-    for (int k = 0; k < FullGyroScaleLayout::kCal; ++k)
-      c[static_cast<std::size_t>(k)] = FullGyroScaleLayout::cal_states[static_cast<std::size_t>(k)];
-    for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(FullGyroScaleLayout::kCal + k)] = {Quantity::AccelScale, k};
-    return c;
-  }();
+  static constexpr std::array<std::string_view, kSize> state_names = appended(
+      FullGyroScaleLayout::state_names, std::array<std::string_view, 3>{"accel_scale_x", "accel_scale_y", "accel_scale_z"});
+  static constexpr std::array<CalState, kCal> cal_states = appended(
+      FullGyroScaleLayout::cal_states,
+      std::array<CalState, 3>{{{Quantity::AccelScale, 0}, {Quantity::AccelScale, 1}, {Quantity::AccelScale, 2}}});
 };
 
 /// The layout of the shipped default scenario and of the code that has not been made
