@@ -157,9 +157,25 @@ struct BiasScores {
                                                Eigen::Matrix<double, 5, 5>::Zero()};
 };
 
-/// One fit window (a period or a stage): running regressors and the Gram matrix of
-/// [regressors, v] per axis (lower triangle): E and N, and for a stage also U (the free vertical
-/// velocity error, whose step at an X turn carries r_z·e_y: DESIGN.md §3.3).
+/// Lower triangle of the symmetric m × m matrix `g`, column by column, into out[0, m(m+1)/2).
+template <class Out>
+void pack_lower(const Eigen::MatrixXd& g, Out& out) {
+  Eigen::Index i = 0;
+  for (Eigen::Index c = 0; c < g.rows(); ++c)
+    for (Eigen::Index r = c; r < g.rows(); ++r) out[i++] = g(r, c);
+}
+/// The symmetric m × m matrix whose lower triangle pack_lower wrote to `in`.
+template <class M = Eigen::MatrixXd>
+M unpack_lower(const double* in, Eigen::Index m) {
+  M g(m, m);
+  for (Eigen::Index c = 0; c < m; ++c)
+    for (Eigen::Index r = c; r < m; ++r) g(r, c) = g(c, r) = *in++;
+  return g;
+}
+
+/// One fit window (a period or a stage) while it is open: running regressors and the Gram
+/// matrix of [regressors, v] per axis (lower triangle): E and N, and for a stage also U (the free
+/// vertical velocity error, whose step at an X turn carries r_z·e_y: DESIGN.md §3.3).
 struct Window {
   bool stage = false, z_down = false;
   int trend = 1;
@@ -169,16 +185,10 @@ struct Window {
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
   Increment sum;
   std::array<Eigen::MatrixXd, 3> gram;  // E, N; U for stages only
-  std::array<Eigen::VectorXd, 3> packed;  // closed (pack): gram's lower triangles
   Eigen::Matrix3d gram_up = Eigen::Matrix3d::Zero();   // [1, τ, free vertical velocity error]
   std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // open period: the Gram matrices per full Z turn
   std::vector<Eigen::Matrix3d> blocks_up;
   Eigen::VectorXd x;
-  // closed period (compress): the blocks reduced to what the sandwich covariances need, so that
-  // a period keeps a fixed amount of data however many turns it had
-  std::size_t n_blocks = 0;
-  std::shared_ptr<const std::array<std::optional<BiasScores>, 2>> bias_scores;  // E, N (on the heap: not in stages)
-  std::optional<Eigen::Matrix2d> cov_up;                 // of the vertical fit's locals (1, τ)
 
   int cols() const { return stage ? kStageCols : trend + 8; }  // τ^0..τ^P, Jx, Jy, L0..L3, v
 
@@ -233,35 +243,63 @@ struct Window {
     gram_up.selfadjointView<Eigen::Lower>().rankUpdate(u);
     if (!stage) blocks_up[block].selfadjointView<Eigen::Lower>().rankUpdate(u);
   }
-  /// A closed window: the Gram matrices kept as their lower triangles (column by column), the
-  /// scratch row freed.
-  void pack() {
-    for (std::size_t k = 0; k < gram.size(); ++k) {
-      const Eigen::MatrixXd& g = gram[k];
-      const Eigen::Index m = g.rows();
-      packed[k].resize(m * (m + 1) / 2);
-      Eigen::Index i = 0;
-      for (Eigen::Index c = 0; c < m; ++c)
-        for (Eigen::Index r = c; r < m; ++r) packed[k][i++] = g(r, c);
-      gram[k].resize(0, 0);
-    }
-    x.resize(0);
+  Eigen::MatrixXd full(int k) const { return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>(); }
+};
+
+/// What the solve needs of a stage that closed: its window and its Gram matrices (E, N, U), lower
+/// triangles packed in place (a fixed size: no allocation of their own).
+struct ClosedStage {
+  static constexpr int kPacked = kStageCols * (kStageCols + 1) / 2;
+  double t0 = 0.0, t1 = 0.0;
+  std::size_t n = 0;
+  std::array<std::array<double, kPacked>, 3> gram{};
+
+  explicit ClosedStage(const Window& w) : t0(w.t0), t1(w.t1), n(w.n) {
+    for (std::size_t k = 0; k < gram.size(); ++k) pack_lower(w.gram[k], gram[k]);
   }
-  Eigen::MatrixXd full(int k) const {
-    const auto kk = static_cast<std::size_t>(k);
-    if (packed[kk].size() == 0) return gram[kk].selfadjointView<Eigen::Lower>();
-    const int m = cols();
-    Eigen::MatrixXd g(m, m);
-    Eigen::Index i = 0;
-    for (Eigen::Index c = 0; c < m; ++c)
-      for (Eigen::Index r = c; r < m; ++r) g(r, c) = g(c, r) = packed[kk][i++];
-    return g;
+  Eigen::MatrixXd full(int k) const { return unpack_lower(gram[static_cast<std::size_t>(k)].data(), kStageCols); }
+};
+
+/// BiasScores packed: q[0] and q[2] are symmetric (sums of outer products of a vector with itself:
+/// their lower triangles), q[1] is not.
+struct PackedScores {
+  std::array<double, 15> q0, q2;
+  std::array<double, 25> q1;
+  explicit PackedScores(const BiasScores& s) {
+    pack_lower(s.q[0], q0);
+    pack_lower(s.q[2], q2);
+    std::copy(s.q[1].data(), s.q[1].data() + 25, q1.begin());
+  }
+  BiasScores scores() const {
+    using M5 = Eigen::Matrix<double, 5, 5>;
+    return {{unpack_lower<M5>(q0.data(), 5), Eigen::Map<const M5>(q1.data()), unpack_lower<M5>(q2.data(), 5)}};
   }
 };
 
-/// A period that closed: its per-turn blocks reduced to BiasScores and the vertical covariance
-/// (exact: nothing of them depends on the iteration but the lever arms, which enter linearly), then freed.
-void compress(Window& w);
+/// What the solve needs of a period that closed (compress): its window, the Gram matrices of the
+/// E and N fits (lower triangles), their per-turn blocks reduced to the sandwich covariance's
+/// PackedScores and the vertical fit's slope and variance (exact: nothing of them depends on the
+/// iteration but the lever arms, which enter linearly). A fixed amount however many turns it had.
+struct ClosedPeriod {
+  bool z_down = false;
+  int trend = 1;
+  double t0 = 0.0, t1 = 0.0, turn_z = 0.0, rate_z = 0.0;
+  std::size_t n = 0, n_blocks = 0;
+  Eigen::Vector2d v0 = Eigen::Vector2d::Zero();  // E, N
+  std::array<Eigen::VectorXd, 2> gram;           // E, N: lower triangles
+  std::array<std::optional<PackedScores>, 2> scores;
+  bool up_ok = false;                            // the vertical fit's locals (1, τ) were determined
+  double up_slope = 0.0, up_var_slope = 0.0;     // τ coefficient (m/s per kTauS) and its variance
+
+  int cols() const { return trend + 8; }
+  Eigen::MatrixXd full(int k) const {
+    return unpack_lower(gram[static_cast<std::size_t>(k)].data(), cols());
+  }
+};
+
+/// A period that closes: its ClosedPeriod (the per-turn blocks reduced to PackedScores and the
+/// vertical covariance).
+ClosedPeriod compress(const Window& w);
 
 }  // namespace
 
@@ -276,7 +314,9 @@ struct PaperFit::Impl {
   Eigen::Matrix3d C_prev;
   std::deque<Step> ring;  // the last flip_margin_s of steps, the oldest one a window start
   std::optional<Window> period, stage;
-  std::deque<Window> periods, stages;  // (a deque: no copies of the store as it grows, no spare capacity)
+  // (deques: no copies of the store as it grows, no spare capacity)
+  std::deque<ClosedPeriod> periods;
+  std::deque<ClosedStage> stages;
 
   Eigen::Matrix3d C_s_n(double theta_x, double theta_z) const { return C_b_n * rotation::C_s_to_b(theta_x, theta_z); }
 
@@ -309,10 +349,7 @@ struct PaperFit::Impl {
   }
 
   void close_period() {
-    if (period) {
-      compress(*period);
-      periods.push_back(std::move(*period));
-    }
+    if (period) periods.push_back(compress(*period));
     period.reset();
   }
 
@@ -344,8 +381,7 @@ struct PaperFit::Impl {
         stage->add(s);
         if (moving) stage->last_move = in.t;
         if (!moving && in.t >= stage->last_move + opt.flip_margin_s) {
-          stages.push_back(std::move(*stage));
-          stages.back().pack();
+          stages.emplace_back(*stage);
           stage.reset();
         }
       } else if (moving) {
@@ -441,24 +477,34 @@ Eigen::MatrixXd local_cov(const Reduced& r, const Eigen::VectorXd& w, std::size_
   return nb / (nb - 1.0) * r.Ainv * M * r.Ainv;
 }
 
-void compress(Window& w) {
+ClosedPeriod compress(const Window& w) {
   const int nl = w.trend + 3, cols = w.cols();
-  w.n_blocks = w.blocks.size();
+  ClosedPeriod c;
+  c.z_down = w.z_down;
+  c.trend = w.trend;
+  c.t0 = w.t0;
+  c.t1 = w.t1;
+  c.turn_z = w.turn_z;
+  c.rate_z = w.rate_z;
+  c.n = w.n;
+  c.n_blocks = w.blocks.size();
+  c.v0 = w.v0.head<2>();
   // w = W z: the measured column minus the lever-arm terms; the locals c = A⁻¹ G_l w; the block
   // scores G_b,l (w − [c; 0]) = G_b,l U z, U = W − [A⁻¹ G_l W; 0]; on the bias rows R of A⁻¹
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(cols, 5);
   for (int i = 0; i < 4; ++i) W(nl + i, i) = -1.0;
   W(cols - 1, 4) = 1.0;
-  std::array<std::optional<BiasScores>, 2> scores;
   for (int k = 0; k < 2; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     const Eigen::MatrixXd G = w.full(k);
+    c.gram[kk].resize(cols * (cols + 1) / 2);
+    pack_lower(G, c.gram[kk]);
     const auto Ainv = inverse_spd(G.topLeftCorner(nl, nl));
     if (!Ainv) continue;
     Eigen::MatrixXd U = W;
     U.topRows(nl) -= *Ainv * (G.topRows(nl) * W);
     const Eigen::MatrixXd R = Ainv->middleRows(w.trend + 1, 2);
-    BiasScores& s = scores[kk].emplace();
+    BiasScores s;
     for (const auto& block : w.blocks) {
       const Eigen::MatrixXd Gb = block[kk].selfadjointView<Eigen::Lower>();
       const Eigen::Matrix<double, 2, 5> B = R * (Gb.topRows(nl) * U);
@@ -466,16 +512,16 @@ void compress(Window& w) {
       s.q[1] += B.row(0).transpose() * B.row(1);
       s.q[2] += B.row(1).transpose() * B.row(1);
     }
+    c.scores[kk].emplace(s);
   }
-  w.bias_scores = std::make_shared<const std::array<std::optional<BiasScores>, 2>>(scores);
-  w.cov_up.reset();
   const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
-  if (up.ok)
-    w.cov_up = local_cov(up, Eigen::Vector3d::UnitZ(), w.blocks_up.size(), [&](std::size_t b) { return w.blocks_up[b]; });
-  w.blocks = {};
-  w.blocks_up = {};
-  w.gram[2].resize(0, 0);  // periods use E and N only
-  w.pack();
+  c.up_ok = up.ok;
+  if (up.ok) {
+    c.up_slope = up.c[1];
+    c.up_var_slope =
+        local_cov(up, Eigen::Vector3d::UnitZ(), w.blocks_up.size(), [&](std::size_t b) { return w.blocks_up[b]; })(1, 1);
+  }
+  return c;
 }
 
 /// The bias block of the period's local covariance at `lever` (local_cov of the blocks, from BiasScores).
@@ -492,7 +538,7 @@ Eigen::Matrix2d bias_cov(const Reduced& r, const BiasScores& s, std::size_t bloc
   return nb / (nb - 1.0) * M;
 }
 
-PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, const FitOptions& o, bool vertical) {
+PeriodFit fit_period(const ClosedPeriod& w, int index, const Eigen::Vector4d& lever, const FitOptions& o, bool vertical) {
   PeriodFit p;
   p.index = index;
   p.z_down = w.z_down;
@@ -516,8 +562,8 @@ PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, c
     a.trend[0] += w.v0[k];
     a.bias = r.c.segment<2>(w.trend + 1);
     const auto kk = static_cast<std::size_t>(k);
-    if (!w.bias_scores || !(*w.bias_scores)[kk]) return p;  // (not reached: A as in r, which was invertible)
-    a.bias_cov = bias_cov(r, *(*w.bias_scores)[kk], w.n_blocks, lever, w.trend);
+    if (!w.scores[kk]) return p;  // (not reached: A as in r, which was invertible)
+    a.bias_cov = bias_cov(r, w.scores[kk]->scores(), w.n_blocks, lever, w.trend);
     a.rms = std::sqrt(std::max(0.0, r.q) / static_cast<double>(w.n));
     const Eigen::Matrix2d I = a.bias_cov.inverse();
     info += I;
@@ -525,11 +571,10 @@ PeriodFit fit_period(const Window& w, int index, const Eigen::Vector4d& lever, c
   }
   p.bias_cov = info.inverse();
   p.bias = p.bias_cov * acc;
-  const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
-  p.has_vertical = vertical && up.ok;
+  p.has_vertical = vertical && w.up_ok;
   if (p.has_vertical) {
-    p.slope_up = up.c[1] / kTauS;
-    p.var_slope_up = (*w.cov_up)(1, 1) / (kTauS * kTauS);  // compress() found the same fit ok
+    p.slope_up = w.up_slope / kTauS;
+    p.var_slope_up = w.up_var_slope / (kTauS * kTauS);
   }
   p.fitted = true;
   return p;
@@ -584,7 +629,7 @@ struct StageSystem {
   }
 };
 
-std::optional<StageSystem> stage_system(const Window& w, const std::vector<PeriodFit>& periods, bool vertical) {
+std::optional<StageSystem> stage_system(const ClosedStage& w, const std::vector<PeriodFit>& periods, bool vertical) {
   const double tm = 0.5 * (w.t0 + w.t1);
   const auto bu = bias_at(periods, false, tm, combined), bd = bias_at(periods, true, tm, combined);
   if (!bu || !bd) return std::nullopt;
@@ -621,12 +666,12 @@ double scatter_inflation(const std::vector<Eigen::Vector4d>& pieces, const Eigen
 /// The lever arms from all stages: one least squares over the E, N and U stage equations, each
 /// axis weighted by the inverse of its residual variance (the U channel, free of the attitude
 /// errors, is quieter than the horizontal ones), re-weighted `kWeightPasses` times.
-void fit_stages(const std::deque<Window>& windows, const std::vector<PeriodFit>& periods, bool vertical,
+void fit_stages(const std::deque<ClosedStage>& windows, const std::vector<PeriodFit>& periods, bool vertical,
                 FitResult& out) {
   constexpr int kWeightPasses = 2;
   out.stages.clear();
   std::vector<std::optional<StageSystem>> systems;
-  for (const Window& w : windows) {
+  for (const ClosedStage& w : windows) {
     systems.push_back(stage_system(w, periods, vertical));
     StageFit& f = out.stages.emplace_back();
     f.t_start = w.t0;
@@ -830,12 +875,12 @@ void fit_dbeta(FitResult& out, const FitOptions& o) {
 
 FitResult PaperFit::solve() const {
   const Impl& work = *impl_;
-  // the open period closed in a copy (the closed ones are not copied: memory stays that of the
-  // store); an unfinished stage (no rest after the turn yet) is left out
-  std::optional<Window> open = work.period;
-  if (open) compress(*open);
-  std::vector<const Window*> periods;
-  for (const Window& w : work.periods) periods.push_back(&w);
+  // the open period compressed as if it closed (the store is not copied: memory stays that of
+  // the store); an unfinished stage (no rest after the turn yet) is left out
+  std::optional<ClosedPeriod> open;
+  if (work.period) open = compress(*work.period);
+  std::vector<const ClosedPeriod*> periods;
+  for (const ClosedPeriod& w : work.periods) periods.push_back(&w);
   if (open) periods.push_back(&*open);
   const FitOptions& o = opt_;
   FitResult out;
