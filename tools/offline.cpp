@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "models/geodesy.hpp"
@@ -101,7 +102,7 @@ FitRun FitPass::finish(const SampleStream& stream) {
                                      bias_sum_ / static_cast<double>(stream.count())};
   out_.table = filter::fit_table(out_.result, scenario_.prior, truth);
   check_table(out_.table, "paper fit");
-  return out_;
+  return std::move(out_);  // (finish ends the pass: no copy of the result beside the store)
 }
 
 FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,

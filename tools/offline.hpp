@@ -48,7 +48,7 @@ class FitPass {
   FitPass(const FitPass&) = delete;
   FitPass& operator=(const FitPass&) = delete;
   void push(const SampleStream& stream);
-  /// Solves the fit; its table (wall_s: since construction).
+  /// Solves the fit; its table (wall_s: since construction). Call it once: it ends the pass.
   FitRun finish(const SampleStream& stream);
 
  private:

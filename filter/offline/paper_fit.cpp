@@ -669,15 +669,16 @@ double scatter_inflation(const std::vector<Eigen::Vector4d>& pieces, const Eigen
 void fit_stages(const std::deque<ClosedStage>& windows, const std::vector<PeriodFit>& periods, bool vertical,
                 FitResult& out) {
   constexpr int kWeightPasses = 2;
+  // a stage's system is built again where it is needed (cheap: three 12 × 12 reductions), not
+  // kept: the solve's memory does not grow with the stages beyond the store and the result
+  const auto system = [&](std::size_t i) { return stage_system(windows[i], periods, vertical); };
   out.stages.clear();
-  std::vector<std::optional<StageSystem>> systems;
-  for (const ClosedStage& w : windows) {
-    systems.push_back(stage_system(w, periods, vertical));
+  for (std::size_t i = 0; i < windows.size(); ++i) {
     StageFit& f = out.stages.emplace_back();
-    f.t_start = w.t0;
-    f.t_end = w.t1;
-    f.samples = w.n;
-    f.used = systems.back().has_value();
+    f.t_start = windows[i].t0;
+    f.t_end = windows[i].t1;
+    f.samples = windows[i].n;
+    f.used = system(i).has_value();
   }
   std::array<double, 3> weight{1.0, 1.0, 1.0};
   Eigen::Vector4d c = Eigen::Vector4d::Zero();
@@ -687,8 +688,8 @@ void fit_stages(const std::deque<ClosedStage>& windows, const std::vector<Period
     Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
     Eigen::Vector4d s = Eigen::Vector4d::Zero();
     dof = 0.0;
-    for (auto& sys : systems)
-      if (sys) {
+    for (std::size_t i = 0; i < windows.size(); ++i)
+      if (auto sys = system(i)) {
         sys->weigh(weight);
         S += sys->S;
         s += sys->s;
@@ -700,8 +701,8 @@ void fit_stages(const std::deque<ClosedStage>& windows, const std::vector<Period
     c = *inv * s;
     if (pass == kWeightPasses) break;
     std::array<double, 3> rss_k{}, dof_k{};
-    for (const auto& sys : systems)
-      if (sys)
+    for (std::size_t i = 0; i < windows.size(); ++i)
+      if (const auto sys = system(i))
         for (int k = 0; k < sys->n_axes; ++k) {
           const auto kk = static_cast<std::size_t>(k);
           rss_k[kk] += rss(sys->axes[kk], c);
@@ -713,18 +714,20 @@ void fit_stages(const std::deque<ClosedStage>& windows, const std::vector<Period
   double sum_wrss = 0.0;
   std::vector<Eigen::Vector4d> pieces;
   for (std::size_t i = 0; i < windows.size(); ++i) {
-    if (!systems[i]) continue;
+    auto sys = system(i);
+    if (!sys) continue;
+    sys->weigh(weight);  // (as in the last pass: `solo` is the stage alone with the final weights)
     double r = 0.0, wr = 0.0;
-    for (int k = 0; k < systems[i]->n_axes; ++k) {
-      const double rk = rss(systems[i]->axes[static_cast<std::size_t>(k)], c);
+    for (int k = 0; k < sys->n_axes; ++k) {
+      const double rk = rss(sys->axes[static_cast<std::size_t>(k)], c);
       r += rk;
       wr += weight[static_cast<std::size_t>(k)] * rk;
     }
     sum_wrss += wr;
-    out.stages[i].rms = std::sqrt(r / (systems[i]->n_axes * static_cast<double>(windows[i].n)));
-    if (const auto solo = inverse_spd(systems[i]->S)) {
+    out.stages[i].rms = std::sqrt(r / (sys->n_axes * static_cast<double>(windows[i].n)));
+    if (const auto solo = inverse_spd(sys->S)) {
       out.stages[i].solo = true;
-      out.stages[i].alone = *solo * systems[i]->s;
+      out.stages[i].alone = *solo * sys->s;
       pieces.push_back(out.stages[i].alone);
     }
   }
