@@ -4,16 +4,21 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <limits>
 #include <memory>
+#include <random>
+#include <tuple>
 #include <vector>
 
 #include "filter/offline/paper_fit.hpp"
+#include "models/geodesy.hpp"
+#include "rotation/kinematics.hpp"
 #include "support/run_support.hpp"
 #include "models/units.hpp"
 #include "tools/offline.hpp"
@@ -409,6 +414,143 @@ TEST(PaperFit, LeverZYOverTwentySeeds) {
               "|error| < 3 sigma in %d/%d\n",
               kSeeds, std::sqrt(sq), worst, sigma_sum, inside, kSeeds);
   EXPECT_GE(inside, 19);
+}
+
+// ---- a period's fit against the direct least squares -------------------------------------------
+
+// What the fit keeps of a period (its Gram matrices packed, the per-turn score sums reduced to
+// fixed-size sums when it closes, the vertical fit reduced to its slope) against the direct
+// computation from the samples: the regression v_k = b_x J_kx + b_y J_ky + cubic trend with
+// J = C_b^n R_x(θx) ∫ R_z(ω t) dt e_{x,y} in closed form (constant Z rate: sin and cos over ω),
+// solved by QR on the design matrix, and the sandwich covariance A⁻¹(Σ_b s_b s_bᵀ)A⁻¹ nb/(nb − 1)
+// with the scores s_b = Σ x_i r_i over each full Z turn. Two Z-up periods split by a small X step
+// (the first closes at the step, the second is open at solve()); the X step's stage has no Z-down
+// period beside it, so no lever arms are fitted and the period fits hold them at zero, as here.
+TEST(PaperFit, PeriodFitMatchesDirectLeastSquares) {
+  models::Site site;
+  site.position.lat_rad = 0.6;
+  site.heading_rad = 0.5;
+  const filter::FitOptions o = filter::fit_options_for(site);
+  ASSERT_EQ(o.trend_order, 3);
+  const Eigen::Matrix3d C_b_n = models::C_b_to_n(site);
+  constexpr double dt = 0.05, kTwoPi = 2.0 * 3.14159265358979323846;
+  const double omega = kTwoPi / (1200.5 * dt);  // turn boundaries halfway between samples
+  constexpr int kSamples = 8000;                // per period: 400 s, 6.7 turns (7 blocks)
+  constexpr double kStepX = 1e-3;               // the X step between the periods, rad
+  struct Truth {
+    Eigen::Vector2d bias;
+    Eigen::Vector4d trend_e, trend_n;  // m/s, m/s², ... in (t − t_start)
+    double slope_up;
+  };
+  const std::array<Truth, 2> truth{{{{5e-4, -3e-4}, {0.01, 2e-4, -1e-6, 2e-9}, {-0.02, -1e-4, 2e-6, -1e-9}, 3e-4},
+                                    {{4e-4, -2e-4}, {0.03, -1e-4, 1e-6, 1e-9}, {0.01, 3e-4, -1e-6, 3e-9}, -2e-4}}};
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 2e-3);
+  // the samples of each period (first and last included), as pushed
+  struct Sample {
+    double t;
+    Eigen::Vector3d v;  // E, N, free vertical
+  };
+  std::array<std::vector<Sample>, 2> samples;
+  std::array<double, 2> theta_x{0.0, kStepX}, t_start{0.0, (kSamples + 1) * dt};
+  const auto J = [&](int p, double t) {  // columns J_x, J_y (ENU rows) from the period's start
+    const double a = omega * t_start[p], b = omega * t;
+    const Eigen::Vector3d ix((std::sin(b) - std::sin(a)) / omega, (std::cos(a) - std::cos(b)) / omega, 0.0);
+    const Eigen::Vector3d iy((std::cos(b) - std::cos(a)) / omega, (std::sin(b) - std::sin(a)) / omega, 0.0);
+    Eigen::Matrix<double, 3, 2> m;
+    m << ix, iy;  // ∫ R_z(ω t) e_x dt, ∫ R_z(ω t) e_y dt
+    return Eigen::Matrix<double, 3, 2>(C_b_n * rotation::rot_x(theta_x[p]) * m);
+  };
+  filter::PaperFit fit(o);
+  const auto push = [&](double t, double tx, const Eigen::Vector3d& v) {
+    filter::FitInput in;
+    in.t = t;
+    in.dv_n << v.head<2>(), 0.0;
+    in.dv_up_free = v.z();
+    in.gimbal.theta_x = tx;
+    in.gimbal.theta_z = omega * t;
+    in.gimbal.rate_z = omega;
+    fit.push(in);
+  };
+  for (int p = 0; p < 2; ++p) {
+    const Truth& tr = truth[static_cast<std::size_t>(p)];
+    for (int i = 0; i <= kSamples; ++i) {
+      const double t = t_start[p] + i * dt, s = t - t_start[p];
+      const Eigen::Vector2d poly(tr.trend_e.dot(Eigen::Vector4d(1, s, s * s, s * s * s)),
+                                 tr.trend_n.dot(Eigen::Vector4d(1, s, s * s, s * s * s)));
+      const Eigen::Vector2d v = (J(p, t) * tr.bias).head<2>() + poly + Eigen::Vector2d(noise(rng), noise(rng));
+      const Sample smp{t, Eigen::Vector3d(v.x(), v.y(), tr.slope_up * s + noise(rng))};
+      samples[static_cast<std::size_t>(p)].push_back(smp);
+      push(t, theta_x[p], smp.v);
+    }
+  }
+  const FitResult r = fit.solve();
+  ASSERT_EQ(r.periods.size(), 2u);
+  ASSERT_EQ(r.stages.size(), 1u);
+  EXPECT_FALSE(r.stages[0].used);
+  EXPECT_FALSE(r.lever_valid);
+  const auto rel = [](double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); };
+  constexpr double kTol = 1e-6;  // rounding: normal equations vs QR, Simpson vs the closed-form integrals
+  double worst = 0.0;
+  for (int p = 0; p < 2; ++p) {
+    const std::vector<Sample>& ss = samples[static_cast<std::size_t>(p)];
+    const filter::PeriodFit& pf = r.periods[static_cast<std::size_t>(p)];
+    ASSERT_TRUE(pf.fitted);
+    ASSERT_EQ(pf.samples, ss.size());
+    EXPECT_DOUBLE_EQ(pf.t_start, ss.front().t);
+    const auto n = static_cast<Eigen::Index>(ss.size());
+    Eigen::VectorXi block(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      block[i] = static_cast<int>(std::floor((ss[static_cast<std::size_t>(i)].t - t_start[p]) * omega / kTwoPi));
+    const int nb = block.maxCoeff() + 1;
+    ASSERT_EQ(nb, 7);
+    // the local least squares of y on X and its sandwich covariance
+    const auto direct = [&](const Eigen::MatrixXd& X, const Eigen::VectorXd& y) {
+      const Eigen::VectorXd c = X.colPivHouseholderQr().solve(y);
+      const Eigen::VectorXd res = y - X * c;
+      const Eigen::MatrixXd Ainv = (X.transpose() * X).inverse();
+      Eigen::MatrixXd S = Eigen::MatrixXd::Zero(X.cols(), nb);
+      for (Eigen::Index i = 0; i < n; ++i) S.col(block[i]) += X.row(i).transpose() * res[i];
+      const Eigen::MatrixXd cov = nb / (nb - 1.0) * Ainv * (S * S.transpose()) * Ainv;
+      return std::tuple(c, cov, std::sqrt(res.squaredNorm() / static_cast<double>(n)));
+    };
+    const double inflation2 = r.period_inflation * r.period_inflation;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::MatrixXd X(n, 6);
+      Eigen::VectorXd y(n);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Sample& s = ss[static_cast<std::size_t>(i)];
+        const double tau = (s.t - t_start[p]) / 100.0;
+        X.row(i) << 1.0, tau, tau * tau, tau * tau * tau, J(p, s.t).row(k);
+        y[i] = s.v[k] - ss.front().v[k];
+      }
+      const auto [c, cov, rms] = direct(X, y);
+      const filter::AxisFit& a = k == 0 ? pf.east : pf.north;
+      const double got[] = {a.bias.x(), a.bias.y(), a.bias_cov(0, 0) / inflation2, a.bias_cov(0, 1) / inflation2,
+                            a.bias_cov(1, 1) / inflation2, a.trend[0], a.trend[1], a.rms};
+      const double want[] = {c[4], c[5], cov(4, 4), cov(4, 5), cov(5, 5), c[0] + ss.front().v[k], c[1] / 100.0, rms};
+      for (std::size_t j = 0; j < std::size(got); ++j) {
+        EXPECT_LT(rel(got[j], want[j]), kTol) << "period " << p << " axis " << k << " value " << j << ": " << got[j]
+                                              << " vs " << want[j];
+        worst = std::max(worst, rel(got[j], want[j]));
+      }
+      // and the fit finds the truth within its σ
+      for (int j = 0; j < 2; ++j)
+        EXPECT_LT(std::abs(c[4 + j] - truth[static_cast<std::size_t>(p)].bias[j]), 4.0 * std::sqrt(cov(4 + j, 4 + j)));
+    }
+    Eigen::MatrixXd X(n, 2);
+    Eigen::VectorXd y(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      X.row(i) << 1.0, (ss[static_cast<std::size_t>(i)].t - t_start[p]) / 100.0;
+      y[i] = ss[static_cast<std::size_t>(i)].v.z() - ss.front().v.z();
+    }
+    const auto [c, cov, rms] = direct(X, y);
+    ASSERT_TRUE(pf.has_vertical);
+    EXPECT_LT(rel(pf.slope_up, c[1] / 100.0), kTol);
+    EXPECT_LT(rel(pf.var_slope_up, cov(1, 1) / 1e4), kTol);
+    worst = std::max({worst, rel(pf.slope_up, c[1] / 100.0), rel(pf.var_slope_up, cov(1, 1) / 1e4)});
+  }
+  std::printf("[measured] period fit against the direct least squares: worst relative difference %.2e\n", worst);
 }
 
 TEST(PaperFit, RejectsBadInput) {
