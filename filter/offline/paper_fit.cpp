@@ -246,18 +246,23 @@ struct Window {
   Eigen::MatrixXd full(int k) const { return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>(); }
 };
 
-/// What the solve needs of a stage that closed: its window and its Gram matrices (E, N, U), lower
+/// What the solve needs of a stage that closed: its window and, per axis (E, N, U), its Gram
+/// matrix with the locals (1, τ) eliminated: G_rr − G_rl G_ll⁻¹ G_lr over the other columns
+/// (Cx, Cy, Cfx, Cfy, Cz, L0..L3, v). The locals' weights in the stage equation are always 0,
+/// so the reduced equations of any iteration follow from it alone (stage_system). Lower
 /// triangles packed in place (a fixed size: no allocation of their own).
 struct ClosedStage {
-  static constexpr int kPacked = kStageCols * (kStageCols + 1) / 2;
+  static constexpr int kRest = kStageCols - kStageLocals;
+  static constexpr int kPacked = kRest * (kRest + 1) / 2;
   double t0 = 0.0, t1 = 0.0;
   std::size_t n = 0;
-  std::array<std::array<double, kPacked>, 3> gram{};
+  std::array<bool, 3> ok{};  // G_ll was invertible
+  std::array<std::array<double, kPacked>, 3> reduced{};
 
-  explicit ClosedStage(const Window& w) : t0(w.t0), t1(w.t1), n(w.n) {
-    for (std::size_t k = 0; k < gram.size(); ++k) pack_lower(w.gram[k], gram[k]);
+  explicit ClosedStage(const Window& w);  // (with the solve: it needs inverse_spd)
+  Eigen::MatrixXd reduced_gram(int k) const {
+    return unpack_lower(reduced[static_cast<std::size_t>(k)].data(), kRest);
   }
-  Eigen::MatrixXd full(int k) const { return unpack_lower(gram[static_cast<std::size_t>(k)].data(), kStageCols); }
 };
 
 /// BiasScores packed: q[0] and q[2] are symmetric (sums of outer products of a vector with itself:
@@ -447,6 +452,17 @@ Reduced reduce(const Eigen::MatrixXd& G, int nl, const Eigen::VectorXd& w, int g
   r.s = Gw.segment(gb, ng) - Alg.transpose() * r.c;
   r.q = w.dot(Gw) - Gw.head(nl).dot(r.c);
   return r;
+}
+
+ClosedStage::ClosedStage(const Window& w) : t0(w.t0), t1(w.t1), n(w.n) {
+  for (std::size_t k = 0; k < reduced.size(); ++k) {
+    const Eigen::MatrixXd G = w.full(static_cast<int>(k));
+    const auto Ainv = inverse_spd(G.topLeftCorner(kStageLocals, kStageLocals));
+    ok[k] = Ainv.has_value();
+    if (!ok[k]) continue;
+    const Eigen::MatrixXd Grl = G.bottomLeftCorner(kRest, kStageLocals);
+    pack_lower(Eigen::MatrixXd(G.bottomRightCorner(kRest, kRest) - Grl * *Ainv * Grl.transpose()), reduced[k]);
+  }
 }
 
 double rss(const Reduced& r, const Eigen::VectorXd& c) {
@@ -640,10 +656,18 @@ std::optional<StageSystem> stage_system(const ClosedStage& w, const std::vector<
   wv[kStageLocals + 4] = -0.5 * (*bias_at(periods, false, tm, z_bias) + *bias_at(periods, true, tm, z_bias));
   StageSystem sys;
   sys.n_axes = vertical ? 3 : 2;
+  const Eigen::VectorXd wr = wv.tail(ClosedStage::kRest);  // (the locals' weights are 0)
+  constexpr int gb = kStageGlobal - kStageLocals;
   for (int k = 0; k < sys.n_axes; ++k) {
+    if (!w.ok[static_cast<std::size_t>(k)]) return std::nullopt;
+    // reduce() with the locals eliminated beforehand: S = G'_gg, s = G'_g· w, q = wᵀ G' w
+    const Eigen::MatrixXd G = w.reduced_gram(k);
+    const Eigen::VectorXd Gw = G * wr;
     Reduced& r = sys.axes[static_cast<std::size_t>(k)];
-    r = reduce(w.full(k), kStageLocals, wv, kStageGlobal, 4);
-    if (!r.ok) return std::nullopt;
+    r.ok = true;
+    r.S = G.block(gb, gb, 4, 4);
+    r.s = Gw.segment(gb, 4);
+    r.q = wr.dot(Gw);
     sys.axis_dof[static_cast<std::size_t>(k)] = static_cast<double>(w.n) - kStageLocals;
     sys.dof += sys.axis_dof[static_cast<std::size_t>(k)];
   }

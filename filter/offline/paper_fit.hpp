@@ -219,9 +219,11 @@ std::vector<CalibrationRow> fit_table(const FitResult& r, const models::ImuParam
                                       const std::optional<CalibrationTruth>& truth = std::nullopt);
 
 /// Streaming fit: push every epoch (the first one only starts the integration), then solve.
-/// Memory: a few small normal-equation matrices per period and stage (a period's per-turn blocks of
-/// the sandwich covariance are reduced to fixed-size sums when it closes), the per-turn blocks of
-/// the open period, and the last margin of samples.
+/// Memory: a fixed amount per closed period and stage, however long: a period keeps the lower
+/// triangles of its E and N Gram matrices and its per-turn blocks of the sandwich covariance
+/// reduced to fixed-size sums; a stage its E, N and U Gram matrices with the locals eliminated
+/// (lower triangles); plus the per-turn blocks of the open period and the last margin of samples.
+/// solve() keeps nothing per stage beyond its result.
 class PaperFit {
  public:
   explicit PaperFit(const FitOptions& options);
