@@ -495,16 +495,16 @@ Eigen::MatrixXd local_cov(const Reduced& r, const Eigen::VectorXd& w, std::size_
 
 ClosedPeriod compress(const Window& w) {
   const int nl = w.trend + 3, cols = w.cols();
-  ClosedPeriod c;
-  c.z_down = w.z_down;
-  c.trend = w.trend;
-  c.t0 = w.t0;
-  c.t1 = w.t1;
-  c.turn_z = w.turn_z;
-  c.rate_z = w.rate_z;
-  c.n = w.n;
-  c.n_blocks = w.blocks.size();
-  c.v0 = w.v0.head<2>();
+  ClosedPeriod out;
+  out.z_down = w.z_down;
+  out.trend = w.trend;
+  out.t0 = w.t0;
+  out.t1 = w.t1;
+  out.turn_z = w.turn_z;
+  out.rate_z = w.rate_z;
+  out.n = w.n;
+  out.n_blocks = w.blocks.size();
+  out.v0 = w.v0.head<2>();
   // w = W z: the measured column minus the lever-arm terms; the locals c = A⁻¹ G_l w; the block
   // scores G_b,l (w − [c; 0]) = G_b,l U z, U = W − [A⁻¹ G_l W; 0]; on the bias rows R of A⁻¹
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(cols, 5);
@@ -513,8 +513,8 @@ ClosedPeriod compress(const Window& w) {
   for (int k = 0; k < 2; ++k) {
     const auto kk = static_cast<std::size_t>(k);
     const Eigen::MatrixXd G = w.full(k);
-    c.gram[kk].resize(cols * (cols + 1) / 2);
-    pack_lower(G, c.gram[kk]);
+    out.gram[kk].resize(cols * (cols + 1) / 2);
+    pack_lower(G, out.gram[kk]);
     const auto Ainv = inverse_spd(G.topLeftCorner(nl, nl));
     if (!Ainv) continue;
     Eigen::MatrixXd U = W;
@@ -528,16 +528,16 @@ ClosedPeriod compress(const Window& w) {
       s.q[1] += B.row(0).transpose() * B.row(1);
       s.q[2] += B.row(1).transpose() * B.row(1);
     }
-    c.scores[kk].emplace(s);
+    out.scores[kk].emplace(s);
   }
   const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
-  c.up_ok = up.ok;
+  out.up_ok = up.ok;
   if (up.ok) {
-    c.up_slope = up.c[1];
-    c.up_var_slope =
+    out.up_slope = up.c[1];
+    out.up_var_slope =
         local_cov(up, Eigen::Vector3d::UnitZ(), w.blocks_up.size(), [&](std::size_t b) { return w.blocks_up[b]; })(1, 1);
   }
-  return c;
+  return out;
 }
 
 /// The bias block of the period's local covariance at `lever` (local_cov of the blocks, from BiasScores).
