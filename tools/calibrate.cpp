@@ -138,6 +138,8 @@ class HeldPass {
   void push(const SampleStream& stream) {
     if (pass_) run([&] { pass_->push(stream); });
   }
+  /// The pass while it has not failed (nullptr before start() and after a failure).
+  Pass* alive() { return pass_ ? &*pass_ : nullptr; }
   /// The pass; rethrows its failure.
   Pass& get() {
     if (error_) std::rethrow_exception(error_);
@@ -312,11 +314,15 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   HeldPass<FitPass> fit_pass;
   if (one_pass) nav_prior.start(scenario, stream, src.has_truth(), scenario.prior, folder, "nav_prior.csv");
   const filter::FitOptions fit_options = filter::fit_options_for(scenario.sim.site);
-  if (in.fit && one_pass) fit_pass.start(scenario, src, fit_options, stream);
+  // The fit's free-inertial navigation is nav_prior's (the same prior, initial state and vertical
+  // channel): the fit takes its states. When nav_prior fails, its failure is the run's (rethrown
+  // after the filter), so the fit, without its navigation, stops there too.
+  if (in.fit && one_pass && nav_prior.alive())
+    fit_pass.start(scenario, src, fit_options, stream, &nav_prior.alive()->navigator());
   const auto beside = [&] {
     save();
     nav_prior.push(stream);
-    fit_pass.push(stream);
+    if (nav_prior.alive()) fit_pass.push(stream);
   };
 
   // progress: the filter pass (with the passes beside it), the final navigation, the smoother

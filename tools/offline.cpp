@@ -34,11 +34,14 @@ void check_smoothing(const filter::IteratedSmoothing& r) {
 }  // namespace
 
 FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-                 const SampleStream& stream)
+                 const SampleStream& stream, nav::Navigator* shared)
     : scenario_(scenario),
       source_(source),
       options_(options),
-      navigator_(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior, scenario.nav.vertical),
+      own_(shared != nullptr ? std::nullopt
+                             : std::optional<nav::Navigator>(std::in_place, initial_nav_state(scenario, stream.sample()),
+                                                             stream.sample(), scenario.prior, scenario.nav.vertical)),
+      navigator_(shared != nullptr ? *shared : *own_),
       fit_(options_),
       feed_(scenario.sim.site.position),
       // the IMU axes against the site attitude: at rest the specific force over the first second,
@@ -79,11 +82,13 @@ void FitPass::push(const SampleStream& stream) {
       check_axes();
     }
   }
-  stream.guard([&] {
-    for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
-    navigator_.push(stream.sample());
-  });
-  check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
+  if (own_) {
+    stream.guard([&] {
+      for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
+      navigator_.push(stream.sample());
+    });
+    check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
+  }
   fit_.push(feed_.next(navigator_, v_true(stream)));
   ++out_.samples;
 }

@@ -43,8 +43,13 @@ FitRun fit_source(const config::Scenario& scenario, const SampleSource& source, 
 /// NumericalError).
 class FitPass {
  public:
+  /// `shared`: the free-inertial navigation the fit needs, run by its owner (calibrate: the
+  /// NavigatePass of nav_prior.csv): the same prior, initial state (initial_nav_state) and
+  /// vertical channel, at the stream's first sample now and pushed with the stream's samples
+  /// (bridged ones first) and checked (check_navigation) before each push(). nullptr: the fit
+  /// navigates itself.
   FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-          const SampleStream& stream);
+          const SampleStream& stream, nav::Navigator* shared = nullptr);
   FitPass(const FitPass&) = delete;
   FitPass& operator=(const FitPass&) = delete;
   void push(const SampleStream& stream);
@@ -59,7 +64,8 @@ class FitPass {
   const SampleSource& source_;
   filter::FitOptions options_;
   WallClock clock_;
-  nav::Navigator navigator_;
+  std::optional<nav::Navigator> own_;  // without a shared navigator
+  nav::Navigator& navigator_;
   filter::PaperFit fit_;
   filter::FitFeed feed_;
   Eigen::Vector3d bias_sum_ = Eigen::Vector3d::Zero();

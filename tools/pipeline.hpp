@@ -239,6 +239,8 @@ class NavigatePass {
   void push(const SampleStream& stream);
   /// Closes the file; the summary (wall_s: since construction).
   NavigateSummary finish();
+  /// The navigation, after the last push() (FitPass takes it instead of navigating again).
+  nav::Navigator& navigator() { return navigator_; }
 
  private:
   void record(const SampleStream& stream);
