@@ -89,8 +89,10 @@ BinLogReader::BinLogReader(std::string path, std::span<const std::string_view> r
   read_header(required);
 }
 
-void BinLogReader::fail(const std::string& reason) const {
-  fail_at(record_offset_, reason + (records_ > 0 ? " (record " + std::to_string(records_) + ")" : ""));
+void BinLogReader::fail(const std::string& reason) const { fail_record(record_offset_, records_, reason); }
+
+void BinLogReader::fail_record(std::uint64_t offset, std::uint64_t record, const std::string& reason) const {
+  fail_at(offset, reason + (record > 0 ? " (record " + std::to_string(record) + ")" : ""));
 }
 
 void BinLogReader::fail_at(std::uint64_t offset, const std::string& reason) const {

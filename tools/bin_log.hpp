@@ -55,8 +55,12 @@ class BinLogReader {
   const CsvReaderOptions& options() const { return options_; }
   /// Missing samples between the record last returned and the one before it (GapPolicy::Bridge).
   std::uint32_t gap() const { return time_.gap(); }
+  /// Records returned so far (the one last returned is record records()).
+  std::uint64_t records() const { return records_; }
   /// Throws LogError `<file>:offset <offset()>: <reason> (record <n>)`.
   [[noreturn]] void fail(const std::string& reason) const;
+  /// The same for the record `record` at byte `offset` (record 0: the header).
+  [[noreturn]] void fail_record(std::uint64_t offset, std::uint64_t record, const std::string& reason) const;
   [[noreturn]] void fail_at(std::uint64_t offset, const std::string& reason) const;
 
  private:

@@ -4,10 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <exception>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <sstream>
+#include <thread>
 #include <utility>
+#include <vector>
 
 #include "filter/ekf.hpp"
 #include "tools/finite.hpp"
@@ -135,7 +140,7 @@ class HeldPass {
   void start(A&&... args) {
     run([&] { pass_.emplace(std::forward<A>(args)...); });
   }
-  void push(const SampleStream& stream) {
+  void push(const StreamSample& stream) {
     if (pass_) run([&] { pass_->push(stream); });
   }
   /// The pass while it has not failed (nullptr before start() and after a failure).
@@ -158,6 +163,103 @@ class HeldPass {
   }
   std::optional<Pass> pass_;
   std::exception_ptr error_;
+};
+
+/// Runs `work` on every sample handed to it by push(), in order, on a second thread (calibrate:
+/// the passes beside the filter, on the second core). push() copies the stream's current sample
+/// (a StreamSample: the sample, its truth, the samples bridged before it and its place in the
+/// log) into a block; full blocks go to the thread through a ring of kBlocks, and push() waits
+/// while the ring is full: the memory is bounded, whatever the run's length. The first failure
+/// of `work` (an exception) stops it: push() rethrows it once it is known, finish() surely.
+/// Until finish() returns, the work must touch nothing that the calling thread touches.
+class SampleRelay {
+ public:
+  static constexpr std::size_t kBlockSamples = 256, kBlocks = 4;
+
+  explicit SampleRelay(std::function<void(const StreamSample&)> work)
+      : work_(std::move(work)), blocks_(kBlocks, std::vector<StreamSample>(kBlockSamples)), thread_([this] { run(); }) {}
+  SampleRelay(const SampleRelay&) = delete;
+  SampleRelay& operator=(const SampleRelay&) = delete;
+  /// Without finish() (the caller's own failure): drops what was not done and joins the thread.
+  ~SampleRelay() {
+    if (!thread_.joinable()) return;
+    {
+      const std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    data_.notify_one();
+    thread_.join();
+  }
+
+  void push(const StreamSample& s) {
+    if (fill_ == 0) {  // the block at write_ must be free
+      std::unique_lock lock(mutex_);
+      space_.wait(lock, [&] { return filled_ < kBlocks || error_; });
+      if (error_) std::rethrow_exception(error_);
+    }
+    blocks_[write_][fill_++] = s;
+    if (fill_ == kBlockSamples) hand_over();
+  }
+  /// Waits until every sample pushed is done; rethrows the work's failure.
+  void finish() {
+    if (fill_ > 0) hand_over();
+    {
+      const std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    data_.notify_one();
+    thread_.join();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void hand_over() {
+    {
+      const std::lock_guard lock(mutex_);
+      sizes_[write_] = fill_;
+      ++filled_;
+    }
+    data_.notify_one();
+    write_ = (write_ + 1) % kBlocks;
+    fill_ = 0;
+  }
+  void run() {
+    bool failed = false;
+    for (std::size_t read = 0;; read = (read + 1) % kBlocks) {
+      std::size_t n = 0;
+      {
+        std::unique_lock lock(mutex_);
+        data_.wait(lock, [&] { return filled_ > 0 || done_ || stop_; });
+        if (stop_ || filled_ == 0) return;  // stopped, or done and nothing left
+        n = sizes_[read];
+      }
+      if (!failed) {
+        try {
+          for (std::size_t i = 0; i < n; ++i) work_(blocks_[read][i]);
+        } catch (...) {
+          failed = true;
+          const std::lock_guard lock(mutex_);
+          error_ = std::current_exception();
+        }
+      }
+      {
+        const std::lock_guard lock(mutex_);
+        --filled_;
+      }
+      space_.notify_one();
+    }
+  }
+
+  std::function<void(const StreamSample&)> work_;
+  std::vector<std::vector<StreamSample>> blocks_;
+  std::size_t sizes_[kBlocks] = {};
+  std::size_t write_ = 0, fill_ = 0;  // the calling thread's block and its samples so far
+  std::mutex mutex_;                  // guards filled_, sizes_, done_, stop_, error_
+  std::condition_variable data_, space_;
+  std::size_t filled_ = 0;  // blocks handed over and not yet done: [read, read + filled_) of the ring
+  bool done_ = false, stop_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: started once the rest is built
 };
 
 /// The stages of the work and their share of the progress bar.
@@ -292,17 +394,17 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
 
   std::optional<ImuLogWriter> imu_log;
   std::optional<TruthWriter> truth_log;
-  const auto save = [&] {
+  const auto save = [&](const StreamSample& s) {
     if (!imu_log) return;
-    imu_log->write(stream.sample());
-    truth_log->write(*stream.truth());
+    imu_log->write(s.sample());
+    truth_log->write(*s.truth());
   };
   if (in.save_log && src.simulated()) {
     out.imu_path = folder.final_path("imu.csv");
     out.truth_path = folder.final_path("truth.csv");
     imu_log.emplace(folder.temp("imu.csv").string());
     truth_log.emplace(folder.temp("truth.csv").string());
-    save();
+    save(stream);
   }
 
   // One read of the source for the filter, the navigation with the prior and the paper fit's
@@ -319,17 +421,31 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   // after the filter), so the fit, without its navigation, stops there too.
   if (in.fit && one_pass && nav_prior.alive())
     fit_pass.start(scenario, src, fit_options, stream, &nav_prior.alive()->navigator());
+  // The work beside the filter runs on a second thread, in the order of the samples; a failure
+  // of the log writes ends the run (at the next push, at the latest when the filter's pass is
+  // over: it came before whatever the filter did afterwards), the passes' failures are held.
+  const auto beside_one = [&](const StreamSample& s) {
+    save(s);
+    nav_prior.push(s);
+    if (nav_prior.alive()) fit_pass.push(s);
+  };
+  std::optional<SampleRelay> relay;
+  if (imu_log || nav_prior.alive()) relay.emplace(beside_one);
   const auto beside = [&] {
-    save();
-    nav_prior.push(stream);
-    if (nav_prior.alive()) fit_pass.push(stream);
+    if (relay) relay->push(stream);
   };
 
   // progress: the filter pass (with the passes beside it), the final navigation, the smoother
   const double f_end = in.smooth ? 0.3 : 0.7, n_end = in.smooth ? 0.4 : in.fit ? 0.95 : 1.0;
-  filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
-    online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
-  });
+  try {
+    filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
+      online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
+    });
+  } catch (...) {
+    if (relay) relay->finish();  // the work's failure on the samples before the filter's, if any, is the first
+    throw;
+  }
+  if (relay) relay->finish();
   if (imu_log) {
     imu_log->close();
     truth_log->close();

@@ -230,14 +230,22 @@ const CsvReader& ImuLogReader::csv() const {
 
 const std::string& ImuLogReader::path() const { return csv_ ? csv_->path() : bin_->path(); }
 
-std::string ImuLogReader::location() const {
-  return csv_ ? shown_path(csv_->path()) + ":" + std::to_string(csv_->line())
-              : shown_path(bin_->path()) + ":offset " + std::to_string(bin_->offset());
+std::string ImuLogReader::location() const { return location(place()); }
+
+void ImuLogReader::fail(const std::string& reason) const { fail(place(), reason); }
+
+LogPlace ImuLogReader::place() const {
+  return csv_ ? LogPlace{csv_->line(), 0} : LogPlace{bin_->offset(), bin_->records()};
 }
 
-void ImuLogReader::fail(const std::string& reason) const {
-  if (csv_) csv_->fail(reason);
-  bin_->fail(reason);
+std::string ImuLogReader::location(const LogPlace& p) const {
+  return csv_ ? shown_path(csv_->path()) + ":" + std::to_string(p.at)
+              : shown_path(bin_->path()) + ":offset " + std::to_string(p.at);
+}
+
+void ImuLogReader::fail(const LogPlace& p, const std::string& reason) const {
+  if (csv_) csv_->fail_at(p.at, reason);
+  bin_->fail_record(p.at, p.record, reason);
 }
 
 std::uint64_t ImuLogReader::bytes_read() const { return csv_ ? csv_->bytes_read() : bin_->bytes_read(); }

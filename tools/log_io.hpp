@@ -65,6 +65,13 @@ struct LogFormatSpec {
   config::LogMapping map;  ///< CsvMap: the columns and units (the scenario's `log:` section)
 };
 
+/// Where a row of a log is, kept to name it after the reader has moved on (calibrate's passes on
+/// another thread): text, its line (`at`); rins-bin, its byte offset (`at`) and record number.
+struct LogPlace {
+  std::uint64_t at = 0;
+  std::uint64_t record = 0;
+};
+
 class ImuLogReader {
  public:
   explicit ImuLogReader(const std::string& path, CsvReaderOptions options = {});
@@ -91,6 +98,12 @@ class ImuLogReader {
   std::string location() const;
   /// Throws LogError for the row last read (its line or offset).
   [[noreturn]] void fail(const std::string& reason) const;
+  /// The place of the row last read; location() and fail() for a place taken earlier (the same
+  /// text as when that row was the last read). These read only the reader's path: they may be
+  /// called from another thread while this one reads on.
+  LogPlace place() const;
+  std::string location(const LogPlace& place) const;
+  [[noreturn]] void fail(const LogPlace& place, const std::string& reason) const;
   std::uint64_t bytes_read() const;
   std::uint64_t file_size() const;
 

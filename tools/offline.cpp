@@ -34,7 +34,7 @@ void check_smoothing(const filter::IteratedSmoothing& r) {
 }  // namespace
 
 FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-                 const SampleStream& stream, nav::Navigator* shared)
+                 const StreamSample& stream, nav::Navigator* shared)
     : scenario_(scenario),
       source_(source),
       options_(options),
@@ -51,7 +51,7 @@ FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, c
   fit_.push(feed_.start(navigator_, stream.sample(), v_true(stream)));
 }
 
-Eigen::Vector3d FitPass::v_true(const SampleStream& stream) {  // the base is at rest without a truth
+Eigen::Vector3d FitPass::v_true(const StreamSample& stream) {  // the base is at rest without a truth
   const models::TruthState* truth = stream.truth();
   if (!truth) return Eigen::Vector3d::Zero();
   bias_sum_ += truth->accel_bias_s;
@@ -73,7 +73,7 @@ void FitPass::check_axes() {
   }
 }
 
-void FitPass::push(const SampleStream& stream) {
+void FitPass::push(const StreamSample& stream) {
   if (!axes_checked_) {
     if (stream.sample().t - out_.t0 <= 1.0) {
       f_sum_ += C_b_n_ * rotation::C_s_to_b(stream.sample().enc_x, stream.sample().enc_z) * stream.sample().dvel;

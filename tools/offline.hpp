@@ -49,15 +49,15 @@ class FitPass {
   /// (bridged ones first) and checked (check_navigation) before each push(). nullptr: the fit
   /// navigates itself.
   FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-          const SampleStream& stream, nav::Navigator* shared = nullptr);
+          const StreamSample& stream, nav::Navigator* shared = nullptr);
   FitPass(const FitPass&) = delete;
   FitPass& operator=(const FitPass&) = delete;
-  void push(const SampleStream& stream);
+  void push(const StreamSample& stream);
   /// Solves the fit; its table (wall_s: since construction).
   FitRun finish(const SampleStream& stream);
 
  private:
-  Eigen::Vector3d v_true(const SampleStream& stream);
+  Eigen::Vector3d v_true(const StreamSample& stream);
   void check_axes();
 
   const config::Scenario& scenario_;

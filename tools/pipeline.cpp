@@ -87,7 +87,8 @@ struct SampleStream::Files {
   std::string location() const { return log.location(); }
 };
 
-SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_truth()) {
+SampleStream::SampleStream(const SampleSource& source) {
+  has_truth_ = source.has_truth();
   if (source.simulated()) {
     sim_ = std::make_unique<models::Simulator>(source.simulation);
     sample_ = sim_->initial_sample();
@@ -99,6 +100,7 @@ SampleStream::SampleStream(const SampleSource& source) : has_truth_(source.has_t
   gaps_.max_gap = source.reader.max_gap;
   gaps_.log = true;
   files_ = std::make_unique<Files>(Files{ImuLogReader(source.log_path, source.log_format, source.reader), std::nullopt});
+  log_ = &files_->log;
   if (has_truth_) files_->truth.emplace(source.truth_path, source.reader);
   if (!next()) files_->log.fail("no data rows (the first row is the initial epoch t0)");
 }
@@ -118,7 +120,9 @@ bool SampleStream::next() {
   }
   Files& f = *files_;
   const models::ImuSample before = sample_;
-  if (!f.log.next(sample_)) {
+  const bool read = f.log.next(sample_);
+  place_ = f.log.place();  // where() and fail() name the reader's row, also at the end
+  if (!read) {
     sample_ = before;
     if (f.truth && f.truth->next(truth_))
       f.truth->csv().fail("the truth has more rows than the log (which ends at " + f.location() + ")");
@@ -150,8 +154,8 @@ double SampleStream::fraction() const {
                              : 0.0;
 }
 
-void SampleStream::fail(const std::string& reason) const {
-  if (files_) files_->log.fail(reason);
+void StreamSample::fail(const std::string& reason) const {
+  if (log_ != nullptr) log_->fail(place_, reason);
   throw std::runtime_error("simulation, t = " + format_double(sample_.t) + " s: " + reason);
 }
 
@@ -163,21 +167,21 @@ std::span<const double> SampleStream::extra_values() const {
   return files_ ? files_->log.extra_values() : std::span<const double>();
 }
 
-std::string SampleStream::where() const { return files_ ? files_->location() : "the simulation"; }
+std::string StreamSample::where() const { return log_ != nullptr ? log_->location(place_) : "the simulation"; }
 
-void SampleStream::fail_numerical(const std::string& who, const std::string& problem) const {
+void StreamSample::fail_numerical(const std::string& who, const std::string& problem) const {
   throw NumericalError(who + " at t = " + format_double(sample_.t) + " s: " + problem +
-                       (files_ ? " (the last sample: " + where() + "; it and the rows before it passed the log checks)"
+                       (log_ != nullptr ? " (the last sample: " + where() + "; it and the rows before it passed the log checks)"
                                : " (the scenario simulated on the fly)"));
 }
 
-void check_navigation(const nav::NavState& x, const SampleStream& stream, const std::string& who) {
+void check_navigation(const nav::NavState& x, const StreamSample& stream, const std::string& who) {
   if (const std::string problem = nav_state_problem(x); !problem.empty()) stream.fail_numerical(who, problem);
 }
 
 // ---- navigation ------------------------------------------------------------------------------
 
-NavigatePass::NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
+NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                            const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name,
                            const NavStart* start)
     : who_("navigation (" + name + ")"),
@@ -194,7 +198,7 @@ NavigatePass::NavigatePass(const config::Scenario& scenario, const SampleStream&
   record(stream);
 }
 
-void NavigatePass::push(const SampleStream& stream) {
+void NavigatePass::push(const StreamSample& stream) {
   stream.guard([&] {
     for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the rows: the log's only
     navigator_.push(stream.sample());
@@ -202,7 +206,7 @@ void NavigatePass::push(const SampleStream& stream) {
   record(stream);
 }
 
-void NavigatePass::record(const SampleStream& stream) {
+void NavigatePass::record(const StreamSample& stream) {
   const nav::NavState& x = navigator_.state();
   check_navigation(x, stream, who_);
   writer_.write(x, stream.truth());

@@ -10,7 +10,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "config/scenario.hpp"
 #include "filter/gap_noise.hpp"
@@ -110,34 +112,21 @@ void refuse_bridge(const SampleSource& source, const std::string& command, const
 /// angular acceleration, the prior lever arms plus 3 initial σ, the encoder resolution.
 filter::GapBounds gap_bounds(const config::Scenario& scenario);
 
-/// One pass over a SampleSource with one sample in memory. Construction reads the initial epoch
-/// t0 (the first row); next() moves to the following sample. The truth rows must have the log's
-/// times exactly. Throws LogError `<file>:<line>: <reason>` on bad input.
-class SampleStream {
+/// The current sample of a pass over a SampleSource, with what the passes over it read: its
+/// truth, the samples bridged before it, and where it is (for their error messages). A
+/// SampleStream is one; a copy of it is a snapshot of its current sample that another thread
+/// can replay (calibrate's passes beside the filter) while the stream reads on: its messages
+/// name the same log place, and it reads nothing of the stream but the log's path.
+class StreamSample {
  public:
-  explicit SampleStream(const SampleSource& source);
-  ~SampleStream();
-  SampleStream(const SampleStream&) = delete;
-  SampleStream& operator=(const SampleStream&) = delete;
-
-  /// The next sample; false at the end (where a truth file must end too), and then sample()
-  /// and truth() still hold the last one.
-  bool next();
   const models::ImuSample& sample() const { return sample_; }
   /// The truth at sample().t; nullptr without a truth.
   const models::TruthState* truth() const { return has_truth_ ? &truth_ : nullptr; }
   /// Samples read, t0 included (bridged ones not counted).
   std::size_t count() const { return count_; }
   /// The estimates of the samples lost just before sample() (GapPolicy::Bridge, nav::bridge_gap),
-  /// to be pushed before it; empty when no gap preceded it. Valid until the next next().
+  /// to be pushed before it; empty when no gap preceded it.
   std::span<const models::ImuSample> bridge() const { return bridge_; }
-  /// The policy and the gaps bridged so far.
-  const GapReport& gap_report() const { return gaps_; }
-  /// The log's extra columns (temp_c, ...) and their values at sample(); none when simulated.
-  std::span<const std::string> extra_columns() const;
-  std::span<const double> extra_values() const;
-  /// Fraction of the run read, for progress.
-  double fraction() const;
   /// Throws for the current sample: LogError at its log line, or (simulated) std::runtime_error.
   [[noreturn]] void fail(const std::string& reason) const;
   /// Where the current sample is: "<log>:<line>" or "the simulation".
@@ -155,16 +144,42 @@ class SampleStream {
     }
   }
 
- private:
-  struct Files;
-  std::unique_ptr<Files> files_;           // log (+ truth) readers
-  std::unique_ptr<models::Simulator> sim_;  // or the simulator
+ protected:
   models::ImuSample sample_;
   models::TruthState truth_;
   bool has_truth_ = false;
   std::size_t count_ = 0;
-  models::ImuSample prev_;  // the sample (read or bridged) before sample_
   std::vector<models::ImuSample> bridge_;
+  const ImuLogReader* log_ = nullptr;  // the log read (nullptr: simulated); only its path is read
+  LogPlace place_;                     // of sample_ in the log
+};
+
+/// One pass over a SampleSource with one sample in memory. Construction reads the initial epoch
+/// t0 (the first row); next() moves to the following sample. The truth rows must have the log's
+/// times exactly. Throws LogError `<file>:<line>: <reason>` on bad input.
+class SampleStream : public StreamSample {
+ public:
+  explicit SampleStream(const SampleSource& source);
+  ~SampleStream();
+  SampleStream(const SampleStream&) = delete;
+  SampleStream& operator=(const SampleStream&) = delete;
+
+  /// The next sample; false at the end (where a truth file must end too), and then sample()
+  /// and truth() still hold the last one. bridge() is valid until the next next().
+  bool next();
+  /// The policy and the gaps bridged so far.
+  const GapReport& gap_report() const { return gaps_; }
+  /// The log's extra columns (temp_c, ...) and their values at sample(); none when simulated.
+  std::span<const std::string> extra_columns() const;
+  std::span<const double> extra_values() const;
+  /// Fraction of the run read, for progress.
+  double fraction() const;
+
+ private:
+  struct Files;
+  std::unique_ptr<Files> files_;           // log (+ truth) readers
+  std::unique_ptr<models::Simulator> sim_;  // or the simulator
+  models::ImuSample prev_;  // the sample (read or bridged) before sample_
   GapReport gaps_;
 };
 
@@ -207,7 +222,7 @@ struct NavigateSummary {
 /// Throws NumericalError (SampleStream::fail_numerical) if the navigation state `x` after the
 /// current sample of `stream` is not finite or its speed beyond kMaxSpeedAtRestMs
 /// (tools/finite.hpp): `who` names the computation ("navigation with the prior calibration").
-void check_navigation(const nav::NavState& x, const SampleStream& stream, const std::string& who);
+void check_navigation(const nav::NavState& x, const StreamSample& stream, const std::string& who);
 
 /// The log that `inputs` names, read with the scenario's `log:` mapping.
 SampleSource log_source(const config::Scenario& scenario, const NavigateInputs& inputs);
@@ -230,20 +245,20 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
 class NavigatePass {
  public:
   /// `start`: after an alignment, its state at the stream's current sample (nullptr: the site's).
-  NavigatePass(const config::Scenario& scenario, const SampleStream& stream, bool have_truth,
+  NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
                const NavStart* start = nullptr);
   NavigatePass(const NavigatePass&) = delete;
   NavigatePass& operator=(const NavigatePass&) = delete;
   /// Navigates the stream's current sample and writes its row.
-  void push(const SampleStream& stream);
+  void push(const StreamSample& stream);
   /// Closes the file; the summary (wall_s: since construction).
   NavigateSummary finish();
   /// The navigation, after the last push() (FitPass takes it instead of navigating again).
   nav::Navigator& navigator() { return navigator_; }
 
  private:
-  void record(const SampleStream& stream);
+  void record(const StreamSample& stream);
 
   std::string who_;
   WallClock clock_;
