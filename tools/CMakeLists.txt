@@ -1,7 +1,7 @@
 # tools/: log readers and writers, the work behind the commands (rins_tools_lib), the `rins` binary.
 rins_add_library(tools_lib NOINSTALL
   SOURCES csv.cpp bin_log.cpp finite.cpp log_io.cpp output_folder.cpp pipeline.cpp align.cpp calibrate.cpp offline.cpp
-  HEADERS csv.hpp bin_log.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp align.hpp calibrate.hpp offline.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp monte_carlo.hpp plot.hpp
+  HEADERS csv.hpp bin_log.hpp finite.hpp log_io.hpp output_folder.hpp pipeline.hpp align.hpp calibrate.hpp offline.hpp sample_relay.hpp cli_common.hpp commands.hpp exit_codes.hpp processes.hpp monte_carlo.hpp plot.hpp
   PUBLIC rins_config rins_offline rins_analysis rins_filter rins_simulator rins_nav rins_models rins_rotation)
 
 add_executable(rins

@@ -99,6 +99,13 @@ rins_cli_test(cli_out_is_a_file 2 "rins: error: cannot create output directory .
 # rins calibrate: the table and the statistics, the files, bad input
 rins_add_test(test_report test_report.cpp)
 rins_add_test(test_calibrate test_calibrate.cpp)
+# the second thread of calibrate's passes beside the filter
+rins_add_test(test_sample_relay test_sample_relay.cpp)
+# the passes beside the filter (on that thread) fail as if they ran after it
+add_test(NAME cli_calibrate_failure_order
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate_order.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/calibrate_order
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_calibrate_failure_order PROPERTIES TIMEOUT 600)
 rins_add_test(test_output_folder test_output_folder.cpp)
 add_test(NAME cli_calibrate
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_calibrate.sh $<TARGET_FILE:rins> ${RINS_CLI_OUT}/calibrate
