@@ -329,8 +329,16 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
     nav_prior.push(s);
     if (nav_prior.alive()) fit_pass.push(s);
   };
+  std::vector<std::string> beside_names;
+  if (imu_log) beside_names.emplace_back("writing imu.csv and truth.csv (--save-log)");
+  if (nav_prior.alive()) beside_names.emplace_back("the navigation with the prior (nav_prior.csv)");
+  if (fit_pass.alive()) beside_names.emplace_back("the paper fit's accumulation");
+  out.pass_contents = std::string(src.simulated() ? "the simulation" : "reading the log") +
+                      (one_pass ? "" : ", the alignment") + ", the filter and states.csv";
+  for (std::size_t i = 0; i < beside_names.size(); ++i)
+    out.pass_contents += (i == 0 ? "; beside it on a second thread: " : ", ") + beside_names[i];
   std::optional<SampleRelay> relay;
-  if (imu_log || nav_prior.alive()) relay.emplace(beside_one);
+  if (!beside_names.empty()) relay.emplace(beside_one);
   const auto beside = [&] {
     if (relay) relay->push(stream);
   };

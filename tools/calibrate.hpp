@@ -60,6 +60,9 @@ struct CalibrateSummary {
   std::size_t samples = 0;           ///< pushed into the filter (t0 not counted)
   double t0 = 0.0, t1 = 0.0;
   double wall_s = 0.0;               ///< of the filter pass (with the passes run beside it)
+  /// What the filter pass (and wall_s) contains, for the summary: "the simulation, the filter and
+  /// states.csv; beside it on a second thread: the navigation with the prior (nav_prior.csv), ...".
+  std::string pass_contents;
   NavigateSummary nav_prior, nav_final;
   std::optional<SmoothRun> smooth;   ///< with inputs.smooth
   std::optional<FitRun> fit;         ///< with inputs.fit

@@ -232,8 +232,9 @@ void print_summary(std::ostream& os, const CalibrateSummary& s) {
   os << "filter: " << s.samples << " samples (" << fixed(span, 3) << " s), ZUPTs " << st.zupt_accepted
      << " accepted / " << st.zupt_rejected << " rejected by the gate / " << st.zupt_skipped
      << " skipped at ramp kinks, " << st.health_failures
-     << " covariance health failures; " << fixed(s.wall_s, 3) << " s wall time, "
-     << fixed(s.wall_s > 0.0 ? static_cast<double>(s.samples) / s.wall_s : 0.0, 0) << " samples/s\n";
+     << " covariance health failures; filter pass (" << s.pass_contents << "): " << fixed(s.wall_s, 3)
+     << " s wall time, " << fixed(s.wall_s > 0.0 ? static_cast<double>(s.samples) / s.wall_s : 0.0, 0)
+     << " samples/s\n";
   const filter::ModelVerdict& m = s.model;
   os << "model: " << filter::to_string(m.fit) << " (ZUPT NIS mean " << fixed(m.nis_mean, 3) << ", band "
      << fixed(m.nis_low, 3) << ".." << fixed(m.nis_high, 3) << "; " << fixed(100.0 * m.rejected_fraction, 2)

@@ -31,7 +31,7 @@ has "^online: the filter at the end; smoothed: the iterated fixed-point smoother
 has "^  smoothed     .*smoothed_calibration\.yaml  \([0-9]+ iterations, $num s\)$"
 [[ -s $dir/smoothed_calibration.yaml ]] || fail "no smoothed_calibration.yaml"
 grep -Eq '^prior:' "$dir/smoothed_calibration.yaml" || fail "smoothed_calibration.yaml is not a prior: section"
-has "^filter: 2400 samples \(120\.000 s\), ZUPTs [0-9]+ accepted / [0-9]+ rejected by the gate / [0-9]+ skipped at ramp kinks, 0 covariance health failures; $num s wall time, [0-9]+ samples/s$"
+has "^filter: 2400 samples \(120\.000 s\), ZUPTs [0-9]+ accepted / [0-9]+ rejected by the gate / [0-9]+ skipped at ramp kinks, 0 covariance health failures; filter pass \(the simulation, the filter and states\.csv; beside it on a second thread: the navigation with the prior \(nav_prior\.csv\), the paper fit's accumulation\): $num s wall time, [0-9]+ samples/s$"
 has "^navigation with the prior calibration: max horizontal velocity error $num mm/s"
 has "^navigation with the final calibration: max horizontal velocity error $num mm/s"
 has "truth: the simulation"
