@@ -3,8 +3,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -160,6 +163,14 @@ class HeldPass {
   }
   std::optional<Pass> pass_;
   std::exception_ptr error_;
+};
+
+/// Thrown into the smoother run early (calibrate) to stop it when the run has failed.
+struct SmootherStopped {};
+/// Sets the flag when it goes out of scope.
+struct StopOnExit {
+  std::atomic<bool>& flag;
+  ~StopOnExit() { flag = true; }
 };
 
 /// The stages of the work and their share of the progress bar.
@@ -345,6 +356,23 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
 
   // progress: the filter pass (with the passes beside it), the final navigation, the smoother
   const double f_end = in.smooth ? 0.3 : 0.7, n_end = in.smooth ? 0.4 : in.fit ? 0.95 : 1.0;
+  const double s_end = in.fit ? 0.95 : 1.0;
+  const bool smoother_skipped = in.smooth && !src.simulated() && src.reader.gaps == GapPolicy::Bridge;
+  // Without an alignment the smoother needs nothing the filter finds, and it reads the source
+  // itself: it runs on a thread of its own from the start. Its result, failure and progress are
+  // taken where it used to run (after the final navigation), so the outcome is the same. When
+  // the run fails before that, it is stopped (at its next progress report) and its result dropped.
+  std::atomic<bool> stop_smoother = false;
+  std::atomic<double> smoother_done = 0.0;  // its fraction of its work
+  std::future<SmoothRun> early_smooth;
+  if (in.smooth && !smoother_skipped && one_pass)
+    early_smooth = std::async(std::launch::async, [&] {
+      return smooth_source(scenario, src, in.smoother, [&](double f) {
+        if (stop_smoother) throw SmootherStopped{};
+        smoother_done = f;
+      });
+    });
+  const StopOnExit stop_early_smooth{stop_smoother};  // before early_smooth's destructor waits
   try {
     filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
       online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
@@ -391,12 +419,17 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
       out.failures.push_back({name, e.what(), std::current_exception()});
     }
   };
-  const double s_end = in.fit ? 0.95 : 1.0;
-  if (in.smooth && !src.simulated() && src.reader.gaps == GapPolicy::Bridge)
+  if (smoother_skipped)
     out.smoother_skipped = "smoother skipped: it does not bridge gaps (--gaps bridge) yet";
   else if (in.smooth)
     offline("smoother", [&] {
-      SmoothRun run = smooth_source(offline_scenario, src, in.smoother, stage(progress, n_end, s_end));
+      const ProgressFn smoother_progress = stage(progress, n_end, s_end);
+      SmoothRun run = early_smooth.valid() ? [&] {
+        while (early_smooth.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready)
+          if (smoother_progress) smoother_progress(smoother_done);
+        return early_smooth.get();
+      }()
+                                           : smooth_source(offline_scenario, src, in.smoother, smoother_progress);
       write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,
                              "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
                                  " s), as the prior: section of a scenario");
