@@ -3,15 +3,20 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
+#include <future>
 #include <optional>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "filter/ekf.hpp"
 #include "tools/finite.hpp"
 #include "tools/log_io.hpp"
+#include "tools/sample_relay.hpp"
 
 namespace rins::tools {
 namespace {
@@ -135,9 +140,11 @@ class HeldPass {
   void start(A&&... args) {
     run([&] { pass_.emplace(std::forward<A>(args)...); });
   }
-  void push(const SampleStream& stream) {
+  void push(const StreamSample& stream) {
     if (pass_) run([&] { pass_->push(stream); });
   }
+  /// The pass while it has not failed (nullptr before start() and after a failure).
+  Pass* alive() { return pass_ ? &*pass_ : nullptr; }
   /// The pass; rethrows its failure.
   Pass& get() {
     if (error_) std::rethrow_exception(error_);
@@ -156,6 +163,14 @@ class HeldPass {
   }
   std::optional<Pass> pass_;
   std::exception_ptr error_;
+};
+
+/// Thrown into the smoother run early (calibrate) to stop it when the run has failed.
+struct SmootherStopped {};
+/// Sets the flag when it goes out of scope.
+struct StopOnExit {
+  std::atomic<bool>& flag;
+  ~StopOnExit() { flag = true; }
 };
 
 /// The stages of the work and their share of the progress bar.
@@ -290,17 +305,17 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
 
   std::optional<ImuLogWriter> imu_log;
   std::optional<TruthWriter> truth_log;
-  const auto save = [&] {
+  const auto save = [&](const StreamSample& s) {
     if (!imu_log) return;
-    imu_log->write(stream.sample());
-    truth_log->write(*stream.truth());
+    imu_log->write(s.sample());
+    truth_log->write(*s.truth());
   };
   if (in.save_log && src.simulated()) {
     out.imu_path = folder.final_path("imu.csv");
     out.truth_path = folder.final_path("truth.csv");
     imu_log.emplace(folder.temp("imu.csv").string());
     truth_log.emplace(folder.temp("truth.csv").string());
-    save();
+    save(stream);
   }
 
   // One read of the source for the filter, the navigation with the prior and the paper fit's
@@ -312,18 +327,61 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   HeldPass<FitPass> fit_pass;
   if (one_pass) nav_prior.start(scenario, stream, src.has_truth(), scenario.prior, folder, "nav_prior.csv");
   const filter::FitOptions fit_options = filter::fit_options_for(scenario.sim.site);
-  if (in.fit && one_pass) fit_pass.start(scenario, src, fit_options, stream);
+  // The fit's free-inertial navigation is nav_prior's (the same prior, initial state and vertical
+  // channel): the fit takes its states. When nav_prior fails, its failure is the run's (rethrown
+  // after the filter), so the fit, without its navigation, stops there too.
+  if (in.fit && one_pass && nav_prior.alive())
+    fit_pass.start(scenario, src, fit_options, stream, &nav_prior.alive()->navigator());
+  // The work beside the filter runs on a second thread, in the order of the samples; a failure
+  // of the log writes ends the run (at the next push, at the latest when the filter's pass is
+  // over: it came before whatever the filter did afterwards), the passes' failures are held.
+  const auto beside_one = [&](const StreamSample& s) {
+    save(s);
+    nav_prior.push(s);
+    if (nav_prior.alive()) fit_pass.push(s);
+  };
+  std::vector<std::string> beside_names;
+  if (imu_log) beside_names.emplace_back("writing imu.csv and truth.csv (--save-log)");
+  if (nav_prior.alive()) beside_names.emplace_back("the navigation with the prior (nav_prior.csv)");
+  if (fit_pass.alive()) beside_names.emplace_back("the paper fit's accumulation");
+  out.pass_contents = std::string(src.simulated() ? "the simulation" : "reading the log") +
+                      (one_pass ? "" : ", the alignment") + ", the filter and states.csv";
+  for (std::size_t i = 0; i < beside_names.size(); ++i)
+    out.pass_contents += (i == 0 ? "; beside it on a second thread: " : ", ") + beside_names[i];
+  std::optional<SampleRelay> relay;
+  if (!beside_names.empty()) relay.emplace(beside_one);
   const auto beside = [&] {
-    save();
-    nav_prior.push(stream);
-    fit_pass.push(stream);
+    if (relay) relay->push(stream);
   };
 
   // progress: the filter pass (with the passes beside it), the final navigation, the smoother
   const double f_end = in.smooth ? 0.3 : 0.7, n_end = in.smooth ? 0.4 : in.fit ? 0.95 : 1.0;
-  filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
-    online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
-  });
+  const double s_end = in.fit ? 0.95 : 1.0;
+  const bool smoother_skipped = in.smooth && !src.simulated() && src.reader.gaps == GapPolicy::Bridge;
+  // Without an alignment the smoother needs nothing the filter finds, and it reads the source
+  // itself: it runs on a thread of its own from the start. Its result, failure and progress are
+  // taken where it used to run (after the final navigation), so the outcome is the same. When
+  // the run fails before that, it is stopped (at its next progress report) and its result dropped.
+  std::atomic<bool> stop_smoother = false;
+  std::atomic<double> smoother_done = 0.0;  // its fraction of its work
+  std::future<SmoothRun> early_smooth;
+  if (in.smooth && !smoother_skipped && one_pass)
+    early_smooth = std::async(std::launch::async, [&] {
+      return smooth_source(scenario, src, in.smoother, [&](double f) {
+        if (stop_smoother) throw SmootherStopped{};
+        smoother_done = f;
+      });
+    });
+  const StopOnExit stop_early_smooth{stop_smoother};  // before early_smooth's destructor waits
+  try {
+    filter::with_layout(scenario.filter.layout, [&]<class L>(L) {
+      online_pass<L>(scenario, in, stream, folder, truth_now, beside, stage(progress, 0.0, f_end), out);
+    });
+  } catch (...) {
+    if (relay) relay->finish();  // the work's failure on the samples before the filter's, if any, is the first
+    throw;
+  }
+  if (relay) relay->finish();
   if (imu_log) {
     imu_log->close();
     truth_log->close();
@@ -361,12 +419,17 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
       out.failures.push_back({name, e.what(), std::current_exception()});
     }
   };
-  const double s_end = in.fit ? 0.95 : 1.0;
-  if (in.smooth && !src.simulated() && src.reader.gaps == GapPolicy::Bridge)
+  if (smoother_skipped)
     out.smoother_skipped = "smoother skipped: it does not bridge gaps (--gaps bridge) yet";
   else if (in.smooth)
     offline("smoother", [&] {
-      SmoothRun run = smooth_source(offline_scenario, src, in.smoother, stage(progress, n_end, s_end));
+      const ProgressFn smoother_progress = stage(progress, n_end, s_end);
+      SmoothRun run = early_smooth.valid() ? [&] {
+        while (early_smooth.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready)
+          if (smoother_progress) smoother_progress(smoother_done);
+        return early_smooth.get();
+      }()
+                                           : smooth_source(offline_scenario, src, in.smoother, smoother_progress);
       write_calibration_yaml(folder.temp("smoothed_calibration.yaml"), run.result.calibration_end,
                              "rins calibrate: the smoothed calibration (biases at t = " + format_double(out.t1) +
                                  " s), as the prior: section of a scenario");

@@ -35,11 +35,14 @@ void check_smoothing(const filter::IteratedSmoothing& r) {
 }  // namespace
 
 FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, const filter::FitOptions& options,
-                 const SampleStream& stream)
+                 const StreamSample& stream, nav::Navigator* shared)
     : scenario_(scenario),
       source_(source),
       options_(options),
-      navigator_(initial_nav_state(scenario, stream.sample()), stream.sample(), scenario.prior, scenario.nav.vertical),
+      own_(shared != nullptr ? std::nullopt
+                             : std::optional<nav::Navigator>(std::in_place, initial_nav_state(scenario, stream.sample()),
+                                                             stream.sample(), scenario.prior, scenario.nav.vertical)),
+      navigator_(shared != nullptr ? *shared : *own_),
       fit_(options_),
       feed_(scenario.sim.site.position),
       // the IMU axes against the site attitude: at rest the specific force over the first second,
@@ -49,7 +52,7 @@ FitPass::FitPass(const config::Scenario& scenario, const SampleSource& source, c
   fit_.push(feed_.start(navigator_, stream.sample(), v_true(stream)));
 }
 
-Eigen::Vector3d FitPass::v_true(const SampleStream& stream) {  // the base is at rest without a truth
+Eigen::Vector3d FitPass::v_true(const StreamSample& stream) {  // the base is at rest without a truth
   const models::TruthState* truth = stream.truth();
   if (!truth) return Eigen::Vector3d::Zero();
   bias_sum_ += truth->accel_bias_s;
@@ -71,7 +74,7 @@ void FitPass::check_axes() {
   }
 }
 
-void FitPass::push(const SampleStream& stream) {
+void FitPass::push(const StreamSample& stream) {
   if (!axes_checked_) {
     if (stream.sample().t - out_.t0 <= 1.0) {
       f_sum_ += C_b_n_ * rotation::C_s_to_b(stream.sample().enc_x, stream.sample().enc_z) * stream.sample().dvel;
@@ -80,11 +83,13 @@ void FitPass::push(const SampleStream& stream) {
       check_axes();
     }
   }
-  stream.guard([&] {
-    for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
-    navigator_.push(stream.sample());
-  });
-  check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
+  if (own_) {
+    stream.guard([&] {
+      for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
+      navigator_.push(stream.sample());
+    });
+    check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
+  }
   fit_.push(feed_.next(navigator_, v_true(stream)));
   ++out_.samples;
 }
