@@ -18,6 +18,7 @@
 #include "rotation/kinematics.hpp"
 #include "tools/finite.hpp"
 #include "tools/log_io.hpp"
+#include "tools/sample_relay.hpp"
 
 namespace rins::tools {
 
@@ -181,9 +182,22 @@ void check_navigation(const nav::NavState& x, const StreamSample& stream, const 
 
 // ---- navigation ------------------------------------------------------------------------------
 
+/// A row for the writing thread: the state and, when the source has one, its truth.
+struct NavRow {
+  nav::NavState state;
+  models::TruthState truth;
+  bool has_truth = false;
+};
+
+struct NavigatePass::RowRelay {
+  explicit RowRelay(NavigatePass& pass)
+      : relay([&pass](const NavRow& r) { pass.write(r.state, r.has_truth ? &r.truth : nullptr); }) {}
+  BlockRelay<NavRow> relay;
+};
+
 NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                            const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name,
-                           const NavStart* start)
+                           const NavStart* start, bool rows_on_second_thread)
     : who_("navigation (" + name + ")"),
       out_([&] {
         NavigateSummary s;
@@ -195,8 +209,11 @@ NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample&
       }()),
       writer_(folder.temp(name).string(), have_truth),
       navigator_(out_.initial_state, stream.sample(), calibration, scenario.nav.vertical) {
+  if (rows_on_second_thread) relay_ = std::make_unique<RowRelay>(*this);
   record(stream);
 }
+
+NavigatePass::~NavigatePass() = default;
 
 void NavigatePass::push(const StreamSample& stream) {
   stream.guard([&] {
@@ -209,22 +226,44 @@ void NavigatePass::push(const StreamSample& stream) {
 void NavigatePass::record(const StreamSample& stream) {
   const nav::NavState& x = navigator_.state();
   check_navigation(x, stream, who_);
-  writer_.write(x, stream.truth());
+  if (relay_) {
+    relay_->relay.push_with([&](NavRow& r) {
+      r.state = x;
+      r.has_truth = stream.truth() != nullptr;
+      if (r.has_truth) r.truth = *stream.truth();
+    });
+  } else {
+    write(x, stream.truth());
+  }
   ++out_.rows;
   out_.max_horizontal_speed_m_s = std::max(out_.max_horizontal_speed_m_s, std::hypot(x.v_n.x(), x.v_n.y()));
-  if (out_.have_truth) {
-    const NavErrors& e = writer_.last_errors();
-    const double dv_h = std::hypot(e.dv_n.x(), e.dv_n.y());
-    out_.max_horizontal_velocity_error_m_s = std::max(out_.max_horizontal_velocity_error_m_s, dv_h);
-    out_.final_horizontal_velocity_error_m_s = dv_h;
-    out_.max_abs_attitude_error_rad = out_.max_abs_attitude_error_rad.cwiseMax(e.phi_n.cwiseAbs());
-    out_.final_attitude_error_rad = e.phi_n;
-    out_.final_horizontal_position_error_m = std::hypot(e.dp_n.x(), e.dp_n.y());
-  }
+}
+
+void NavigatePass::write(const nav::NavState& x, const models::TruthState* truth) {
+  writer_.write(x, truth);
+  if (!out_.have_truth) return;  // (read-only here: set before the thread started)
+  const NavErrors& e = writer_.last_errors();
+  TruthFigures& f = figures_;
+  const double dv_h = std::hypot(e.dv_n.x(), e.dv_n.y());
+  f.max_horizontal_velocity_error_m_s = std::max(f.max_horizontal_velocity_error_m_s, dv_h);
+  f.final_horizontal_velocity_error_m_s = dv_h;
+  f.max_abs_attitude_error_rad = f.max_abs_attitude_error_rad.cwiseMax(e.phi_n.cwiseAbs());
+  f.final_attitude_error_rad = e.phi_n;
+  f.final_horizontal_position_error_m = std::hypot(e.dp_n.x(), e.dp_n.y());
+}
+
+void NavigatePass::settle() {
+  if (relay_) relay_->relay.finish();
 }
 
 NavigateSummary NavigatePass::finish() {
+  settle();
   writer_.close();
+  out_.max_horizontal_velocity_error_m_s = figures_.max_horizontal_velocity_error_m_s;
+  out_.final_horizontal_velocity_error_m_s = figures_.final_horizontal_velocity_error_m_s;
+  out_.max_abs_attitude_error_rad = figures_.max_abs_attitude_error_rad;
+  out_.final_attitude_error_rad = figures_.final_attitude_error_rad;
+  out_.final_horizontal_position_error_m = figures_.final_horizontal_position_error_m;
   out_.final_state = navigator_.state();
   out_.t1 = out_.final_state.t;
   out_.wall_s = clock_.seconds();
@@ -242,10 +281,16 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
       throw InputError("navigation (" + name + "): the source has no sample at t = " + format_double(start->t) +
                        " s, where the alignment ended (" + stream.where() + ")");
   }
-  NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name, start);
-  while (stream.next()) {
-    pass.push(stream);
-    if (progress && stream.count() % kProgressEvery == 0) progress(stream.fraction());
+  NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name, start,
+                    /*rows_on_second_thread=*/true);
+  try {
+    while (stream.next()) {
+      pass.push(stream);
+      if (progress && stream.count() % kProgressEvery == 0) progress(stream.fraction());
+    }
+  } catch (...) {
+    pass.settle();  // a failure of the writing of an earlier row is the first
+    throw;
   }
   NavigateSummary out = pass.finish();
   out.gaps = stream.gap_report();

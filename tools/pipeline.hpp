@@ -242,36 +242,59 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
 /// beside other work over the same SampleStream (calibrate: beside the filter, one read of the
 /// log). Construct it with the stream at its first sample (the row t0 is written then), call
 /// push() after every stream.next(), finish() at the end. Throws as navigate_source.
+///
+/// With `rows_on_second_thread`, the navigation and its checks stay on the calling thread and
+/// the rows (formatting, the errors against the truth, the file) are written on a second thread,
+/// in order (BlockRelay, tools/sample_relay.hpp): not for a pass that already runs on a relay's
+/// thread (calibrate's nav_prior). A failure of the writing is then known at a later push() or at
+/// finish(); a caller whose own work fails during the pass calls settle() before rethrowing, so
+/// that a failure of an earlier row comes first, as it did without the thread.
 class NavigatePass {
  public:
   /// `start`: after an alignment, its state at the stream's current sample (nullptr: the site's).
   NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
-               const NavStart* start = nullptr);
+               const NavStart* start = nullptr, bool rows_on_second_thread = false);
   NavigatePass(const NavigatePass&) = delete;
   NavigatePass& operator=(const NavigatePass&) = delete;
-  /// Navigates the stream's current sample and writes its row.
+  ~NavigatePass();
+  /// Navigates the stream's current sample and writes its row (or hands it to the writing thread).
   void push(const StreamSample& stream);
+  /// Waits until the rows handed over so far are written; rethrows the writing's failure.
+  void settle();
   /// Closes the file; the summary (wall_s: since construction).
   NavigateSummary finish();
   /// The navigation, after the last push() (FitPass takes it instead of navigating again).
   nav::Navigator& navigator() { return navigator_; }
 
  private:
+  struct RowRelay;  // the writing thread (pipeline.cpp)
+  /// The figures of the errors against the truth, kept by write() on the thread that writes.
+  struct TruthFigures {
+    double max_horizontal_velocity_error_m_s = 0.0, final_horizontal_velocity_error_m_s = 0.0;
+    double final_horizontal_position_error_m = 0.0;
+    Eigen::Vector3d max_abs_attitude_error_rad = Eigen::Vector3d::Zero();
+    Eigen::Vector3d final_attitude_error_rad = Eigen::Vector3d::Zero();
+  };
   void record(const StreamSample& stream);
+  /// The row of `x` and, with a truth, the figures of its errors.
+  void write(const nav::NavState& x, const models::TruthState* truth);
 
   std::string who_;
   WallClock clock_;
   NavigateSummary out_;
   NavWriter writer_;
   nav::Navigator navigator_;
+  alignas(64) TruthFigures figures_;  // the writing thread's (its own cache line)
+  std::unique_ptr<RowRelay> relay_;   // last: stopped and joined before the rest goes
 };
 
 /// Free-inertial navigation of `source` with `calibration` as the compensation, from
 /// initial_nav_state (or, with `start`, from start->state at the sample of time start->t, the rows
 /// before it not written) and with the scenario's vertical-channel settings; writes the file
-/// `name` of `out` (with the error columns when the source has a truth). Throws LogError on bad
-/// input, InputError when the source has no sample at start->t.
+/// `name` of `out` (with the error columns when the source has a truth), its rows on a second
+/// thread (NavigatePass). Throws LogError on bad input, InputError when the source has no sample
+/// at start->t.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
                                 const ProgressFn& progress = {}, const NavStart* start = nullptr);

@@ -1,6 +1,7 @@
 #pragma once
-// A second thread for work over the samples of a pass (calibrate: the passes beside the filter),
-// fed in order through a bounded ring of sample blocks.
+// A second thread for work over the elements of a pass (calibrate: the passes beside the filter
+// over the samples; navigate_source: the writing of its rows), fed in order through a bounded ring
+// of blocks.
 
 #include <condition_variable>
 #include <cstddef>
@@ -15,23 +16,23 @@
 
 namespace rins::tools {
 
-/// Runs `work` on every sample handed to it by push(), in order, on a second thread (calibrate:
-/// the passes beside the filter, on the second core). push() copies the stream's current sample
-/// (a StreamSample: the sample, its truth, the samples bridged before it and its place in the
-/// log) into a block; full blocks go to the thread through a ring of kBlocks, and push() waits
-/// while the ring is full: the memory is bounded, whatever the run's length. The first failure
-/// of `work` (an exception) stops it: push() rethrows it once it is known, finish() surely.
-/// Until finish() returns, the work must touch nothing that the calling thread touches.
-class SampleRelay {
+/// Runs `work` on every element (a T: default-constructible, copy-assignable) handed to it by
+/// push(), in order, on a second thread. push() copies the element into a block; full blocks go
+/// to the thread through a ring of kBlocks, and push() waits while the ring is full: the memory is
+/// bounded, whatever the run's length. The first failure of `work` (an exception) stops it:
+/// push() rethrows it once it is known, finish() surely (and again when called again). Until
+/// finish() returns, the work must touch nothing that the calling thread touches.
+template <class T>
+class BlockRelay {
  public:
-  static constexpr std::size_t kBlockSamples = 256, kBlocks = 4;
+  static constexpr std::size_t kBlockSamples = 256, kBlocks = 4;  // elements per block, blocks
 
-  explicit SampleRelay(std::function<void(const StreamSample&)> work)
-      : work_(std::move(work)), blocks_(kBlocks, std::vector<StreamSample>(kBlockSamples)), thread_([this] { run(); }) {}
-  SampleRelay(const SampleRelay&) = delete;
-  SampleRelay& operator=(const SampleRelay&) = delete;
+  explicit BlockRelay(std::function<void(const T&)> work)
+      : work_(std::move(work)), blocks_(kBlocks, std::vector<T>(kBlockSamples)), thread_([this] { run(); }) {}
+  BlockRelay(const BlockRelay&) = delete;
+  BlockRelay& operator=(const BlockRelay&) = delete;
   /// Without finish() (the caller's own failure): drops what was not done and joins the thread.
-  ~SampleRelay() {
+  ~BlockRelay() {
     if (!thread_.joinable()) return;
     {
       const std::lock_guard lock(mutex_);
@@ -41,17 +42,26 @@ class SampleRelay {
     thread_.join();
   }
 
-  void push(const StreamSample& s) {
+  void push(const T& s) {
+    push_with([&](T& slot) { slot = s; });
+  }
+  /// As push(), the element filled in place by `fill(T&)` (the slot holds an older element).
+  template <class F>
+  void push_with(F&& fill) {
     if (fill_ == 0) {  // the block at write_ must be free
       std::unique_lock lock(mutex_);
       space_.wait(lock, [&] { return filled_ < kBlocks || error_; });
       if (error_) std::rethrow_exception(error_);
     }
-    blocks_[write_][fill_++] = s;
+    fill(blocks_[write_][fill_++]);
     if (fill_ == kBlockSamples) hand_over();
   }
   /// Waits until every sample pushed is done; rethrows the work's failure.
   void finish() {
+    if (!thread_.joinable()) {  // finished before
+      if (error_) std::rethrow_exception(error_);
+      return;
+    }
     if (fill_ > 0) hand_over();
     {
       const std::lock_guard lock(mutex_);
@@ -100,8 +110,8 @@ class SampleRelay {
     }
   }
 
-  std::function<void(const StreamSample&)> work_;
-  std::vector<std::vector<StreamSample>> blocks_;
+  std::function<void(const T&)> work_;
+  std::vector<std::vector<T>> blocks_;
   std::size_t sizes_[kBlocks] = {};
   std::size_t write_ = 0, fill_ = 0;  // the calling thread's block and its samples so far
   std::mutex mutex_;                  // guards filled_, sizes_, done_, stop_, error_
@@ -111,5 +121,10 @@ class SampleRelay {
   std::exception_ptr error_;
   std::thread thread_;  // last: started once the rest is built
 };
+
+/// The relay of calibrate's passes beside the filter: push() copies the stream's current sample
+/// (a StreamSample: the sample, its truth, the samples bridged before it and its place in the
+/// log).
+using SampleRelay = BlockRelay<StreamSample>;
 
 }  // namespace rins::tools
