@@ -99,7 +99,7 @@ rins_cli_test(cli_out_is_a_file 2 "rins: error: cannot create output directory .
 # rins calibrate: the table and the statistics, the files, bad input
 rins_add_test(test_report test_report.cpp)
 rins_add_test(test_calibrate test_calibrate.cpp)
-# the second thread of calibrate's passes beside the filter
+# the second thread of calibrate's passes beside the filter and of navigate_source's rows
 rins_add_test(test_sample_relay test_sample_relay.cpp)
 # the passes beside the filter (on that thread) fail as if they ran after it
 add_test(NAME cli_calibrate_failure_order

@@ -1,19 +1,27 @@
 // tools/sample_relay.hpp: the work runs on another thread, on every sample pushed and in their
 // order, across many more blocks than the ring holds; its failure reaches the caller; destroying
-// it without finish() does not hang.
+// it without finish() does not hang. The generic BlockRelay<T> the same on other elements, and
+// NavigatePass's rows written on its thread: the file, the figures and the failures of the rows
+// written on the calling thread.
 
 #include "tools/sample_relay.hpp"
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "tools/output_folder.hpp"
 
 namespace rins {
 namespace {
@@ -93,6 +101,146 @@ TEST(SampleRelay, DestroyedWithoutFinishDropsTheRestAndJoins) {
   }  // as when the caller throws: no finish(); the ring's last blocks are dropped
   EXPECT_GE(calls.load(), 2 * kRing - tools::SampleRelay::kBlockSamples);  // push() waited for the ring
   EXPECT_LT(calls.load(), 3 * kRing);
+}
+
+
+struct Numbered {
+  std::size_t i = 0;
+  double twice = 0.0;
+};
+
+TEST(BlockRelay, EveryElementInOrderFilledInPlaceAndTheFailureAtEveryFinish) {
+  constexpr std::size_t kN = 20 * tools::BlockRelay<Numbered>::kBlocks * tools::BlockRelay<Numbered>::kBlockSamples + 17;
+  std::vector<std::size_t> done;
+  std::thread::id worker;
+  tools::BlockRelay<Numbered> relay([&](const Numbered& e) {
+    if (e.twice != 2.0 * static_cast<double>(e.i)) throw std::logic_error("a slot not filled");
+    done.push_back(e.i);
+    worker = std::this_thread::get_id();
+  });
+  for (std::size_t i = 0; i < kN; ++i) {
+    if (i % 2 == 0) {
+      relay.push(Numbered{i, 2.0 * static_cast<double>(i)});
+    } else {
+      relay.push_with([&](Numbered& slot) { slot = Numbered{i, 2.0 * static_cast<double>(i)}; });
+    }
+  }
+  relay.finish();
+  relay.finish();  // again: nothing more, no failure
+  ASSERT_EQ(done.size(), kN);
+  for (std::size_t i = 0; i < kN; ++i) ASSERT_EQ(done[i], i);
+  EXPECT_NE(worker, std::this_thread::get_id());
+
+  tools::BlockRelay<int> failing([](const int& v) {
+    if (v == 3) throw std::runtime_error("element 3");
+  });
+  for (int v = 0; v < 5; ++v) failing.push(v);
+  for (int k = 0; k < 2; ++k) {  // finish(), and finish() again, rethrow the work's failure
+    try {
+      failing.finish();
+      ADD_FAILURE() << "no failure";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "element 3");
+    }
+  }
+}
+
+std::string file_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// NavigatePass over `src` into DIR/nav.csv; `full`: the file is /dev/full (a symlink to it).
+/// Returns the summary; the file's text in `text`.
+tools::NavigateSummary navigate_pass(const tools::SampleSource& src, bool threaded, const std::filesystem::path& dir,
+                                     bool full, std::string* text) {
+  const config::Scenario scenario = config::load_scenario(std::string(RINS_SOURCE_DIR) + "/config/zhang2015.yaml");
+  std::filesystem::remove_all(dir);
+  tools::OutputFolder folder(dir, "test");
+  const std::filesystem::path temp = folder.temp("nav.csv");
+  if (full) std::filesystem::create_symlink("/dev/full", temp);
+  tools::SampleStream stream(src);
+  tools::NavigatePass pass(scenario, stream, src.has_truth(), scenario.prior, folder, "nav.csv", nullptr, threaded);
+  while (stream.next()) pass.push(stream);
+  tools::NavigateSummary out = pass.finish();
+  if (text != nullptr) *text = file_text(temp);
+  return out;
+}
+
+std::filesystem::path test_dir(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("rins_test_relay_" + std::to_string(::getpid())) / name;
+}
+
+TEST(NavigatePassOnASecondThread, TheSameFileAndFiguresAsOnTheCallingThread) {
+  const tools::SampleSource src = simulated(300.0);  // with its truth: the error columns and figures
+  std::string here, there;
+  const tools::NavigateSummary a = navigate_pass(src, false, test_dir("here"), false, &here);
+  const tools::NavigateSummary b = navigate_pass(src, true, test_dir("there"), false, &there);
+  std::filesystem::remove_all(test_dir(""));
+  ASSERT_EQ(a.rows, 6001u);
+  EXPECT_EQ(b.rows, a.rows);
+  EXPECT_GT(here.size(), 6001u * 100);
+  EXPECT_TRUE(here == there) << "the files differ";
+  EXPECT_GT(a.max_horizontal_velocity_error_m_s, 0.0);
+  EXPECT_EQ(b.max_horizontal_velocity_error_m_s, a.max_horizontal_velocity_error_m_s);
+  EXPECT_EQ(b.final_horizontal_velocity_error_m_s, a.final_horizontal_velocity_error_m_s);
+  EXPECT_EQ(b.final_horizontal_position_error_m, a.final_horizontal_position_error_m);
+  EXPECT_EQ(b.max_abs_attitude_error_rad, a.max_abs_attitude_error_rad);
+  EXPECT_EQ(b.final_attitude_error_rad, a.final_attitude_error_rad);
+  EXPECT_EQ(b.max_horizontal_speed_m_s, a.max_horizontal_speed_m_s);
+}
+
+TEST(NavigatePassOnASecondThread, AWriteFailureIsReportedByFinishAsOnTheCallingThread) {
+  const tools::SampleSource src = simulated(300.0);
+  std::string messages[2];
+  for (const bool threaded : {false, true}) {
+    try {
+      navigate_pass(src, threaded, test_dir("full"), true, nullptr);
+      ADD_FAILURE() << "no failure, threaded " << threaded;
+    } catch (const std::runtime_error& e) {
+      messages[threaded ? 1 : 0] = e.what();
+    }
+  }
+  std::filesystem::remove_all(test_dir(""));
+  EXPECT_NE(messages[0].find("nav.csv.tmp."), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find(": write failed: No space left on device"), std::string::npos) << messages[0];
+  EXPECT_EQ(messages[1], messages[0]);
+}
+
+TEST(NavigatePassOnASecondThread, SettleRethrowsTheFailureOfAnEarlierRow) {
+  // The error columns asked for (have_truth) without a truth: the row t0 fails, on the calling
+  // thread in NavWriter::write (the pass is not built), on the writing thread only later; a
+  // failure of the caller after it (as navigate_source does) settles first and gets that failure.
+  const config::Scenario scenario = config::load_scenario(std::string(RINS_SOURCE_DIR) + "/config/zhang2015.yaml");
+  tools::SampleSource src;
+  src.log_path = std::string(RINS_SOURCE_DIR) + "/tests/tools/data/good_short.csv";
+  std::string direct, settled;
+  for (const bool threaded : {false, true}) {
+    std::filesystem::remove_all(test_dir("settle"));
+    tools::OutputFolder folder(test_dir("settle"), "test");
+    tools::SampleStream stream(src);
+    try {
+      tools::NavigatePass pass(scenario, stream, /*have_truth=*/true, scenario.prior, folder, "nav.csv", nullptr,
+                               threaded);
+      EXPECT_TRUE(threaded) << "the pass was built";
+      try {
+        while (stream.next()) pass.push(stream);
+        throw std::runtime_error("the caller's own failure");
+      } catch (...) {
+        pass.settle();
+        throw;
+      }
+    } catch (const std::logic_error& e) {
+      (threaded ? settled : direct) = e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "threaded " << threaded << ": " << e.what();
+    }
+  }
+  std::filesystem::remove_all(test_dir(""));
+  EXPECT_NE(direct.find("the error columns need the truth"), std::string::npos) << direct;
+  EXPECT_EQ(settled, direct);
 }
 
 }  // namespace
