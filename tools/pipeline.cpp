@@ -182,17 +182,28 @@ void check_navigation(const nav::NavState& x, const StreamSample& stream, const 
 
 // ---- navigation ------------------------------------------------------------------------------
 
-/// A row for the writing thread: the state and, when the source has one, its truth.
+/// A row for the writing thread: the state and, when the source has one, the part of its truth
+/// that NavWriter::write reads (nav_errors: time, attitude, velocity, position), not the whole
+/// TruthState (the ring's memory).
 struct NavRow {
-  nav::NavState state;
-  models::TruthState truth;
+  nav::NavState state, truth;
   bool has_truth = false;
 };
 
+constexpr std::size_t kRowBlock = 2048;  // rows per block: fewer hand-overs (thread wake-ups)
+
 struct NavigatePass::RowRelay {
   explicit RowRelay(NavigatePass& pass)
-      : relay([&pass](const NavRow& r) { pass.write(r.state, r.has_truth ? &r.truth : nullptr); }) {}
-  BlockRelay<NavRow> relay;
+      : relay([&pass, truth = models::TruthState{}](const NavRow& r) mutable {
+          if (r.has_truth) {
+            truth.t = r.truth.t;
+            truth.q_s_n = r.truth.q_s_n;
+            truth.v_n = r.truth.v_n;
+            truth.position = r.truth.position;
+          }
+          pass.write(r.state, r.has_truth ? &truth : nullptr);
+        }) {}
+  BlockRelay<NavRow, kRowBlock> relay;
 };
 
 NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
@@ -229,8 +240,9 @@ void NavigatePass::record(const StreamSample& stream) {
   if (relay_) {
     relay_->relay.push_with([&](NavRow& r) {
       r.state = x;
-      r.has_truth = stream.truth() != nullptr;
-      if (r.has_truth) r.truth = *stream.truth();
+      const models::TruthState* truth = stream.truth();
+      r.has_truth = truth != nullptr;
+      if (r.has_truth) r.truth = nav::NavState{truth->t, truth->q_s_n, truth->v_n, truth->position};
     });
   } else {
     write(x, stream.truth());

@@ -22,10 +22,10 @@ namespace rins::tools {
 /// bounded, whatever the run's length. The first failure of `work` (an exception) stops it:
 /// push() rethrows it once it is known, finish() surely (and again when called again). Until
 /// finish() returns, the work must touch nothing that the calling thread touches.
-template <class T>
+template <class T, std::size_t BlockElements = 256>
 class BlockRelay {
  public:
-  static constexpr std::size_t kBlockSamples = 256, kBlocks = 4;  // elements per block, blocks
+  static constexpr std::size_t kBlockSamples = BlockElements, kBlocks = 4;  // elements per block, blocks
 
   explicit BlockRelay(std::function<void(const T&)> work)
       : work_(std::move(work)), blocks_(kBlocks, std::vector<T>(kBlockSamples)), thread_([this] { run(); }) {}
