@@ -34,20 +34,15 @@ void Strapdown::refresh_earth() {
   cos_lat_ = std::cos(lat);
 }
 
-// tan and cos of a latitude near the cached one, from the cache's sin and cos by the angle-sum
-// formula with sin and cos of the offset to second order: the offset is below 1e-6 rad between
-// refreshes (the cache follows 1e-9 rad), so the terms left out are below 2e-19
+// tan and cos of a latitude near the cached one, from the cache's sin and cos and the offset
+// (rotation::sincos_offset; the offset is below 1e-9 rad between refreshes)
 double Strapdown::tan_lat(double lat) const {
-  const double d = lat - cached_lat_;
-  if (!(std::abs(d) < 1e-6)) return std::tan(lat);
-  const double sd = d, cd = 1.0 - 0.5 * d * d;
-  return (sin_lat_ * cd + cos_lat_ * sd) / (cos_lat_ * cd - sin_lat_ * sd);
+  const rotation::SinCos sc = rotation::sincos_offset({sin_lat_, cos_lat_}, lat - cached_lat_);
+  return sc.s / sc.c;
 }
 
 double Strapdown::cos_lat(double lat) const {
-  const double d = lat - cached_lat_;
-  if (!(std::abs(d) < 1e-6)) return std::cos(lat);
-  return cos_lat_ * (1.0 - 0.5 * d * d) - sin_lat_ * d;
+  return rotation::sincos_offset({sin_lat_, cos_lat_}, lat - cached_lat_).c;
 }
 
 Eigen::Vector3d Strapdown::w_ie_s() const { return state_.q_s_n.conjugate() * w_ie_n_; }

@@ -27,8 +27,7 @@ Eigen::Matrix3d C_s_to_b(double theta_x, double theta_z) { return rot_x(theta_x)
 
 // C_s^b = Rx Rz  =>  [w_bs^s]x = C_b^s dC_s^b/dt = Rz^T [e_x]x Rz rate_x + [e_z]x rate_z
 Eigen::Vector3d w_bs_s(const GimbalState& g) {
-  const double c = std::cos(g.theta_z), s = std::sin(g.theta_z);
-  return Eigen::Vector3d(c * g.rate_x, -s * g.rate_x, g.rate_z);
+  return w_bs_s(SinCos{std::sin(g.theta_z), std::cos(g.theta_z)}, g.rate_x, g.rate_z);
 }
 
 Eigen::Vector3d dw_bs_s(const GimbalState& g) {
