@@ -181,7 +181,6 @@ CalibrationFilterT<L>::CalibrationFilterT(const FilterConfig& cfg, const nav::Na
   P_ = initial_covariance<L>(cfg);
   dx_.setZero();
   steps_ = ErrorStepBuilder(continuous_noise<L>(cfg));
-  comp_terms_ = compensation_terms(prior);
   C_prev_ = initial.q_s_n.toRotationMatrix();
   earth_ = models::earth::local(initial.position.lat_rad, initial.position.height_m);
 }
@@ -248,7 +247,7 @@ PushStatus CalibrationFilterT<L>::step(const models::ImuSample& s, bool updates,
   p.dw_is_s = (m.w_end - m.w_start) / dt;
   const Eigen::Matrix3d K = nav::mean_lever_arm_matrix(m, dt);  // exact ∫K dt / dt over the interval
   p.K = &K;
-  p.compensation = &comp_terms_;
+  p.compensation = &nav_.compensator().terms();
   // the scale-factor columns (layout full_scale): the specific force of O on a stationary base,
   // not the measured one, whose noise along u_i is the noise of the velocity error along u_i
   Eigen::Vector3d f_static;
@@ -428,7 +427,6 @@ void CalibrationFilterT<L>::inject() {
   nav_.strapdown().set_state(x);
   C_prev_ = x.q_s_n.toRotationMatrix();
   nav_.compensator().set_calibration(c);
-  comp_terms_ = compensation_terms(c);
   dx_.setZero();
 }
 
@@ -446,9 +444,9 @@ template <class L>
 EstimateT<L> CalibrationFilterT<L>::estimate() const {
   Estimate e;
   e.t = t_last_;
-  e.calibration = nav_.compensator().calibration();
+  e.calibration = calibration();
   e.sigma = P_.diagonal().cwiseMax(0.0).cwiseSqrt();
-  e.error_state = dx_;
+  e.error_state = error_state();
   return e;
 }
 
@@ -465,7 +463,7 @@ namespace rins::filter {
 namespace {
 
 constexpr std::array<std::uint8_t, 8> kMagic{'R', 'I', 'N', 'S', 'C', 'A', 'L', 'F'};
-constexpr std::uint32_t kVersion = 4;  // 3: layouts (the layout in the configuration, generic rotating blocks), the interval-mean K; 4: accelerometer scale factors (ImuParameters, InitialSigma, CompensationTerms)
+constexpr std::uint32_t kVersion = 5;  // 3: layouts (the layout in the configuration, generic rotating blocks), the interval-mean K; 4: accelerometer scale factors (ImuParameters, InitialSigma, CompensationTerms); 5: the compensation's terms are the navigator's (not saved: derived from its calibration)
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8, kTrailerBytes = 8;
 
 [[noreturn]] void corrupt(const std::string& why) { throw std::invalid_argument("filter snapshot: " + why); }
@@ -523,7 +521,6 @@ template <class T>
 concept BuilderSnapshotLike = requires(T& s) { s.rotating; s.elapsed; };
 template <class A, RotatingBlocksLike T> void io(A& a, T& r) { a(r.f_n_cross, r.cal); }
 template <class A, BuilderSnapshotLike T> void io(A& a, T& s) { a(s.rotating, s.elapsed); }
-template <class A, Is<CompensationTerms> T> void io(A& a, T& c) { a(c.C_s_a, c.C_a_s, c.gyro_inv, c.accel_gain_inv, c.lever_arm); }
 template <class A, Is<models::earth::Local> T> void io(A& a, T& e) {
   a(e.lat_rad, e.height_m, e.rm, e.rn, e.drm_dlat, e.drn_dlat, e.g_n, e.dg_dlat, e.dg_dh, e.w_ie_n);
 }
@@ -647,7 +644,7 @@ class Reader {
 template <class L>
 template <class A, class Self>
 void CalibrationFilterT<L>::io_members(A& a, Self& f, nav::Navigator::Snapshot& nav, typename ErrorStepBuilder::Snapshot& steps) {
-  a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.comp_terms_, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,
+  a(f.prior_, f.site_, nav, f.P_, f.dx_, steps, f.since_zupt_, f.C_prev_, f.earth_, f.stats_, f.health_,
     f.unhealthy_now_, f.stationary_, f.t_last_, f.gimbal_before_, f.gap_hold_);
 }
 

@@ -289,6 +289,10 @@ class CalibrationFilterT {
   void set_initial_attitude_covariance(const Eigen::Matrix3d& P_phi);
 
   Estimate estimate() const;
+  /// The calibration in force (estimate().calibration, without the rest of the estimate).
+  const models::ImuParameters& calibration() const { return nav_.compensator().calibration(); }
+  /// The error state δx (estimate().error_state; zero after every reset when feedback is on).
+  const Vector& error_state() const { return dx_; }
   const FilterStats& stats() const { return stats_; }
   const Matrix& covariance() const { return P_; }
   const nav::NavState& nav_state() const { return nav_.state(); }
@@ -333,7 +337,6 @@ class CalibrationFilterT {
   ErrorStepBuilder steps_{Vector::Zero()};
   ErrorStep step_;
   StepObserver* observer_ = nullptr;
-  CompensationTerms comp_terms_;  // of the calibration in force, for the error model
   double since_zupt_ = 0.0;
   Eigen::Matrix3d C_prev_;
   models::earth::Local earth_;

@@ -9,16 +9,6 @@ namespace rins::filter {
 
 using rotation::skew;
 
-CompensationTerms compensation_terms(const models::ImuParameters& c) {
-  CompensationTerms t;
-  t.C_s_a = models::installation_matrix(c.install);
-  t.C_a_s = t.C_s_a.inverse();
-  t.gyro_inv = (Eigen::Matrix3d::Identity() + c.gyro_scale_misalignment).inverse();
-  t.accel_gain_inv = (Eigen::Vector3d::Ones() + c.accel_scale).cwiseInverse();
-  t.lever_arm = c.lever_arm;
-  return t;
-}
-
 template <class L>
 void RotatingBlocksT<L>::set_zero() {
   f_n_cross.setZero();

@@ -24,21 +24,16 @@
 #include "filter/state_layout.hpp"
 #include "models/earth.hpp"
 #include "models/imu_model.hpp"
+#include "nav/compensation.hpp"
 
 namespace rins::filter {
 
 using Matrix32 = Eigen::Matrix<double, 3, 2>;
 
 /// The compensation in force (at δx = 0 it equals the truth), as the exact linearization of the
-/// sensor errors needs it: f̂ = Ĉ_a_s ([(f̃_i − ∇̂_i)/(1 + k̂_i)] − [û_i·K r̂_i]), ω̂ = Ĝ (ω̃ − ε̂).
-struct CompensationTerms {
-  Eigen::Matrix3d C_s_a = Eigen::Matrix3d::Identity();     ///< installation matrix (rows û_i)
-  Eigen::Matrix3d C_a_s = Eigen::Matrix3d::Identity();     ///< its inverse
-  Eigen::Matrix3d gyro_inv = Eigen::Matrix3d::Identity();  ///< Ĝ = (I + K̂_g)⁻¹
-  Eigen::Vector3d accel_gain_inv = Eigen::Vector3d::Ones();  ///< 1 / (1 + k̂_i) per accelerometer
-  std::array<Eigen::Vector3d, 3> lever_arm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-};
-CompensationTerms compensation_terms(const models::ImuParameters& calibration);
+/// sensor errors needs it: the navigation's own (nav/compensation.hpp).
+using nav::CompensationTerms;
+using nav::compensation_terms;
 
 /// What F depends on at one instant.
 struct ErrorModelPoint {

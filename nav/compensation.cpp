@@ -46,12 +46,19 @@ Eigen::Matrix3d mean_lever_arm_matrix(const IntervalMotion& m, double dt) {
 
 SensorCompensator::SensorCompensator(const models::ImuParameters& calibration) { set_calibration(calibration); }
 
+CompensationTerms compensation_terms(const models::ImuParameters& c) {
+  CompensationTerms t;
+  t.C_s_a = models::installation_matrix(c.install);
+  t.C_a_s = t.C_s_a.inverse();
+  t.gyro_inv = (Eigen::Matrix3d::Identity() + c.gyro_scale_misalignment).inverse();
+  t.accel_gain_inv = (Eigen::Vector3d::Ones() + c.accel_scale).cwiseInverse();
+  t.lever_arm = c.lever_arm;
+  return t;
+}
+
 void SensorCompensator::set_calibration(const models::ImuParameters& calibration) {
   cal_ = calibration;
-  C_s_a_ = models::installation_matrix(cal_.install);
-  C_a_s_ = C_s_a_.inverse();
-  gyro_inv_ = (Eigen::Matrix3d::Identity() + cal_.gyro_scale_misalignment).inverse();
-  accel_gain_inv_ = (Eigen::Vector3d::Ones() + cal_.accel_scale).cwiseInverse();
+  terms_ = compensation_terms(cal_);
 }
 
 double SensorCompensator::lever_arm_increment(int i, const IntervalMotion& m, double dt) const {
@@ -59,7 +66,7 @@ double SensorCompensator::lever_arm_increment(int i, const IntervalMotion& m, do
   // with ∫ ω × (ω × r) dt = dt (W − tr(W) I) r, W the interval mean of ω ωᵀ
   const Eigen::Vector3d& r = cal_.lever_arm[static_cast<std::size_t>(i)];
   const Eigen::Vector3d dv = (m.w_end - m.w_start).cross(r) + dt * (m.ww_mean * r - m.ww_mean.trace() * r);
-  return C_s_a_.row(i).dot(dv);
+  return terms_.C_s_a.row(i).dot(dv);
 }
 
 void SensorCompensator::apply(double t, double dt, const Eigen::Vector3d& dtheta_raw,
@@ -67,11 +74,11 @@ void SensorCompensator::apply(double t, double dt, const Eigen::Vector3d& dtheta
                               CompensatedIncrement& out) const {
   out.t = t;
   out.dt = dt;
-  out.dtheta.noalias() = gyro_inv_ * (dtheta_raw - cal_.gyro_bias * dt);
+  out.dtheta.noalias() = terms_.gyro_inv * (dtheta_raw - cal_.gyro_bias * dt);
   // u_i·∫f_i dt = (ṽ_i − ∇_i dt) / (1 + k_i); an exact 1 when k_i = 0
-  Eigen::Vector3d dv_a = (dvel_raw - cal_.accel_bias * dt).cwiseProduct(accel_gain_inv_);
+  Eigen::Vector3d dv_a = (dvel_raw - cal_.accel_bias * dt).cwiseProduct(terms_.accel_gain_inv);
   for (int i = 0; i < 3; ++i) dv_a[i] -= lever_arm_increment(i, motion, dt);
-  out.dvel.noalias() = C_a_s_ * dv_a;
+  out.dvel.noalias() = terms_.C_a_s * dv_a;
 }
 
 }  // namespace rins::nav

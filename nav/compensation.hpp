@@ -4,6 +4,8 @@
 // the lever arms (using ω and ω̇ of the IMU from the encoders) — so that the mechanization
 // integrates the specific force at the rotation centre O.
 
+#include <array>
+
 #include <Eigen/Core>
 
 #include "models/imu_model.hpp"
@@ -45,11 +47,25 @@ IntervalMotion interval_motion(const rotation::EncoderRates& enc, const Eigen::V
 /// lever-arm velocity increment of r (what the error model integrates over the interval).
 Eigen::Matrix3d mean_lever_arm_matrix(const IntervalMotion& motion, double dt);
 
+/// What a calibration's compensation is made of (and the exact linearization of the sensor
+/// errors needs, filter/error_model.hpp): f̂ = Ĉ_a_s ([(f̃_i − ∇̂_i)/(1 + k̂_i)] − [û_i·K r̂_i]),
+/// ω̂ = Ĝ (ω̃ − ε̂).
+struct CompensationTerms {
+  Eigen::Matrix3d C_s_a = Eigen::Matrix3d::Identity();     ///< installation matrix (rows û_i)
+  Eigen::Matrix3d C_a_s = Eigen::Matrix3d::Identity();     ///< its inverse
+  Eigen::Matrix3d gyro_inv = Eigen::Matrix3d::Identity();  ///< Ĝ = (I + K̂_g)⁻¹
+  Eigen::Vector3d accel_gain_inv = Eigen::Vector3d::Ones();  ///< 1 / (1 + k̂_i) per accelerometer
+  std::array<Eigen::Vector3d, 3> lever_arm{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
+CompensationTerms compensation_terms(const models::ImuParameters& calibration);
+
 class SensorCompensator {
  public:
   explicit SensorCompensator(const models::ImuParameters& calibration);
   void set_calibration(const models::ImuParameters& calibration);
   const models::ImuParameters& calibration() const { return cal_; }
+  /// The calibration's derived terms (compensation_terms of calibration()).
+  const CompensationTerms& terms() const { return terms_; }
 
   /// Compensate raw increments. `motion` gives ω and ω̇ for the lever-arm terms.
   void apply(double t, double dt, const Eigen::Vector3d& dtheta_raw, const Eigen::Vector3d& dvel_raw,
@@ -61,10 +77,7 @@ class SensorCompensator {
 
  private:
   models::ImuParameters cal_;
-  Eigen::Matrix3d C_s_a_;        // installation matrix (rows u_i)
-  Eigen::Matrix3d C_a_s_;        // its inverse
-  Eigen::Matrix3d gyro_inv_;     // (I + K_g)^-1
-  Eigen::Vector3d accel_gain_inv_;  // 1 / (1 + k_i) per accelerometer
+  CompensationTerms terms_;
 };
 
 }  // namespace rins::nav

@@ -120,10 +120,9 @@ void check_filter_health(const Filter& f, filter::PushStatus status, const Sampl
     stream.fail_numerical(who, f.health_message() + ": the covariance is no longer positive definite; look at the "
                                "filter's initial_sigma and noise values in the scenario and at this sample");
   check_navigation(f.nav_state(), stream, who);
-  const auto e = f.estimate();
-  if (!e.error_state.allFinite()) stream.fail_numerical(who, "the error state is not finite");
+  if (!f.error_state().allFinite()) stream.fail_numerical(who, "the error state is not finite");
   try {
-    check_finite(e.calibration, "the calibration estimate");
+    check_finite(f.calibration(), "the calibration estimate");
   } catch (const NumericalError& x) {
     stream.fail_numerical(who, x.what());
   }
