@@ -184,10 +184,9 @@ struct Window {
   double turn_z = 0.0, rate_z = 0.0;
   Eigen::Vector3d v0 = Eigen::Vector3d::Zero();
   Increment sum;
-  std::array<Eigen::MatrixXd, 3> gram;  // E, N; U for stages only
-  Eigen::Matrix3d gram_up = Eigen::Matrix3d::Zero();   // [1, τ, free vertical velocity error]
+  std::array<Eigen::MatrixXd, 3> gram;  // a stage's, E, N, U (lower triangles)
   std::vector<std::array<Eigen::MatrixXd, 2>> blocks;  // open period: the Gram matrices per full Z turn
-  std::vector<Eigen::Matrix3d> blocks_up;
+  std::vector<Eigen::Matrix3d> blocks_up;  // and of [1, τ, free vertical velocity error]
   Eigen::VectorXd x;
 
   int cols() const { return stage ? kStageCols : trend + 8; }  // τ^0..τ^P, Jx, Jy, L0..L3, v
@@ -199,7 +198,7 @@ struct Window {
     t0 = last_move = t;
     v0 = v;
     x.setZero(cols());
-    for (auto& g : gram) g.setZero(cols(), cols());
+    for (auto& g : gram) g.setZero(stage ? cols() : 0, stage ? cols() : 0);  // a period sums its blocks
     point(t, v);
   }
   void add(const Step& s) {
@@ -236,14 +235,26 @@ struct Window {
         i += 6;
       }
       x[i] = v[k] - v0[k];
-      gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>().rankUpdate(x);
-      if (!stage) blocks[block][static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>().rankUpdate(x);
+      // a period's Gram matrix is the sum of its blocks' (full()): one update per point
+      (stage ? gram[static_cast<std::size_t>(k)] : blocks[block][static_cast<std::size_t>(k)])
+          .selfadjointView<Eigen::Lower>()
+          .rankUpdate(x);
     }
-    const Eigen::Vector3d u(1.0, tau, v.z() - v0.z());
-    gram_up.selfadjointView<Eigen::Lower>().rankUpdate(u);
-    if (!stage) blocks_up[block].selfadjointView<Eigen::Lower>().rankUpdate(u);
+    if (!stage) blocks_up[block].selfadjointView<Eigen::Lower>().rankUpdate(Eigen::Vector3d(1.0, tau, v.z() - v0.z()));
   }
-  Eigen::MatrixXd full(int k) const { return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>(); }
+  /// The Gram matrix of axis k (E, N; U for a stage), both triangles.
+  Eigen::MatrixXd full(int k) const {
+    if (stage) return gram[static_cast<std::size_t>(k)].selfadjointView<Eigen::Lower>();
+    Eigen::MatrixXd g = Eigen::MatrixXd::Zero(cols(), cols());
+    for (const auto& b : blocks) g += b[static_cast<std::size_t>(k)];
+    return g.selfadjointView<Eigen::Lower>();
+  }
+  /// A period's vertical Gram matrix, lower triangle.
+  Eigen::Matrix3d up() const {
+    Eigen::Matrix3d g = Eigen::Matrix3d::Zero();
+    for (const Eigen::Matrix3d& b : blocks_up) g += b;
+    return g;
+  }
 };
 
 /// What the solve needs of a stage that closed: its window and, per axis (E, N, U), its Gram
@@ -530,7 +541,7 @@ ClosedPeriod compress(const Window& w) {
     }
     out.scores[kk].emplace(s);
   }
-  const Reduced up = local_fit(w.gram_up.selfadjointView<Eigen::Lower>(), 2, Eigen::Vector3d::UnitZ(), w.n);
+  const Reduced up = local_fit(Eigen::Matrix3d(w.up().selfadjointView<Eigen::Lower>()), 2, Eigen::Vector3d::UnitZ(), w.n);
   out.up_ok = up.ok;
   if (up.ok) {
     out.up_slope = up.c[1];
