@@ -34,21 +34,18 @@ class StatesWriter {
       : csv_(path, with_extra(states_columns(with_truth, L::kind), stream.extra_columns())),
         stream_(stream),
         with_truth_(with_truth),
-        period_(rate_hz > 0.0 ? 1.0 / rate_hz : 0.0),
+        grid_(rate_hz),
         prior_(prior),
         row_(csv_.num_columns()) {}
 
   /// Writes a row for the filter's current sample if one is due.
   void offer(const Filter& f, const filter::CalibrationTruth* truth,
              const models::TruthState* state) {
-    const double t = f.nav_state().t;
-    if (!written_) t0_ = t;
-    if (written_ && period_ > 0.0 && t < t0_ + static_cast<double>(k_) * period_ - 1e-6 * period_) {
+    if (!grid_.keep(f.nav_state().t)) {
       pending_ = true;
       return;
     }
     write(f, truth, state);
-    k_ = period_ > 0.0 ? static_cast<std::uint64_t>(std::floor((t - t0_) / period_ + 1e-6)) + 1 : 0;
   }
   /// Writes the last sample if it was passed over, and closes the file.
   void finish(const Filter& f, const filter::CalibrationTruth* truth,
@@ -83,7 +80,6 @@ class StatesWriter {
     }
     for (const double v : stream_.extra_values()) row_[k++] = v;
     csv_.write_row(row_);
-    written_ = true;
     pending_ = false;
   }
 
@@ -99,12 +95,10 @@ class StatesWriter {
   CsvWriter csv_;
   const SampleStream& stream_;
   bool with_truth_;
-  double period_;
+  RowGrid grid_;
   const models::ImuParameters& prior_;
   std::vector<double> row_;
-  bool written_ = false, pending_ = false;
-  double t0_ = 0.0;
-  std::uint64_t k_ = 0;  // index of the next row due on the grid t0 + k·period
+  bool pending_ = false;  // the last sample offered was not written
 };
 
 /// Ends the run (NumericalError at the current sample) when the filter lost its numerical health
@@ -287,6 +281,8 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
                            const ProgressFn& progress) {
   if (!std::isfinite(in.states_rate_hz) || in.states_rate_hz < 0.0)
     throw InputError("the states rate must be a number >= 0 (0: every sample)");
+  if (!std::isfinite(in.nav_rate_hz) || in.nav_rate_hz < 0.0)
+    throw InputError("the navigation files' rate must be a number >= 0 (0: every sample)");
   const WallClock clock;
   const SampleSource& src = in.source;
   SampleStream stream(src);
@@ -324,7 +320,9 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   const bool one_pass = !(in.align_s > 0.0);
   HeldPass<NavigatePass> nav_prior;
   HeldPass<FitPass> fit_pass;
-  if (one_pass) nav_prior.start(scenario, stream, src.has_truth(), scenario.prior, folder, "nav_prior.csv");
+  if (one_pass)
+    nav_prior.start(scenario, stream, src.has_truth(), scenario.prior, folder, "nav_prior.csv", nullptr,
+                    /*rows_on_second_thread=*/false, in.nav_rate_hz);
   const filter::FitOptions fit_options = filter::fit_options_for(scenario.sim.site);
   // The fit's free-inertial navigation is nav_prior's (the same prior, initial state and vertical
   // channel): the fit takes its states. When nav_prior fails, its failure is the run's (rethrown
@@ -399,13 +397,13 @@ CalibrateSummary calibrate(const config::Scenario& scenario, const CalibrateInpu
   if (one_pass) {
     out.nav_prior = nav_prior.get().finish();
     out.nav_final = navigate_source(scenario, src, out.estimate.calibration, folder, "nav_final.csv",
-                                    stage(progress, f_end, n_end));
+                                    stage(progress, f_end, n_end), nullptr, in.nav_rate_hz);
   } else {
     const double n_mid = 0.5 * (f_end + n_end);
-    out.nav_prior =
-        navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv", stage(progress, f_end, n_mid), from);
+    out.nav_prior = navigate_source(scenario, src, scenario.prior, folder, "nav_prior.csv",
+                                    stage(progress, f_end, n_mid), from, in.nav_rate_hz);
     out.nav_final = navigate_source(scenario, src, out.estimate.calibration, folder, "nav_final.csv",
-                                    stage(progress, n_mid, n_end), from);
+                                    stage(progress, n_mid, n_end), from, in.nav_rate_hz);
   }
   // the offline stages start from the site attitude: the aligned one when the site's is not known
   const config::Scenario aligned = out.alignment ? with_aligned_site(scenario, *out.alignment) : config::Scenario{};

@@ -23,6 +23,7 @@ struct CalibrateInputs {
   SampleSource source;            ///< a log (scenario from its side) or the scenario's simulation
   std::filesystem::path out_dir;
   double states_rate_hz = 10.0;   ///< rows of states.csv per second; 0 = every sample (the last always)
+  double nav_rate_hz = 0.0;       ///< rows of nav_prior.csv and nav_final.csv per second; 0 = every sample (the last always)
   bool save_log = false;          ///< simulated: also write imu.csv and truth.csv
   bool smooth = true;             ///< also run the iterated smoother (offline columns of the table)
   SmoothOptions smoother;

@@ -34,7 +34,9 @@ int decimals(const std::string& unit) {
 void print_nav_line(std::ostream& os, const char* which, const NavigateSummary& n) {
   const double v = n.have_truth ? n.max_horizontal_velocity_error_m_s : n.max_horizontal_speed_m_s;
   os << "navigation with the " << which << " calibration: max horizontal velocity " << (n.have_truth ? "error " : "")
-     << fixed(1e3 * v, 3) << " mm/s  (" << n.nav_path.string() << ")\n";
+     << fixed(1e3 * v, 3) << " mm/s  (" << n.nav_path.string();
+  if (n.rows_written != n.rows) os << ", " << n.rows_written << " rows at " << format_double(n.rows_rate_hz) << " Hz";
+  os << ")\n";
 }
 
 }  // namespace
@@ -281,6 +283,11 @@ Command add_calibrate(CLI::App& app) {
   opt->log.simulation_only(*sub);
   sub->add_option("--out", opt->out, "output directory")->capture_default_str();
   sub->add_option("--states-rate-hz", opt->in.states_rate_hz, "rows of states.csv per second (0: every sample)")
+      ->capture_default_str()
+      ->check(bounded(0.0, 10000.0));
+  sub->add_option("--nav-rate-hz", opt->in.nav_rate_hz,
+                  "rows of nav_prior.csv and nav_final.csv per second (0: every sample; the summary's figures are "
+                  "over every sample either way)")
       ->capture_default_str()
       ->check(bounded(0.0, 10000.0));
   sub->add_flag("--save-log", opt->in.save_log, "simulation: also write DIR/imu.csv and DIR/truth.csv")

@@ -44,7 +44,9 @@ void print_summary(std::ostream& os, const NavigateSummary& s) {
        << "  drift from the start (E, N) " << drift.x() << ", " << drift.y() << " m\n";
   }
   os << "  " << gap_summary_line(s.gaps) << '\n';
-  os << "  solution   " << s.nav_path.string() << '\n' << "  scenario   " << s.resolved_path.string() << '\n';
+  os << "  solution   " << s.nav_path.string();
+  if (s.rows_written != s.rows) os << " (" << s.rows_written << " rows: --nav-rate-hz " << format_double(s.rows_rate_hz) << ")";
+  os << '\n' << "  scenario   " << s.resolved_path.string() << '\n';
   if (!s.gaps_path.empty()) os << "  gaps       " << s.gaps_path.string() << '\n';
   os.flags(flags);
 }
@@ -55,6 +57,7 @@ Command add_navigate(CLI::App& app) {
     LogOptions log;
     std::string out = "out/navigate";
     std::optional<double> align_s;
+    double rows_rate_hz = 0.0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = add_command(
@@ -68,11 +71,15 @@ Command add_navigate(CLI::App& app) {
                   "the site attitude is not known: align over the first S seconds at rest (coarse, then the fine "
                   "ZUPT/gyrocompassing filter; the gimbals may turn) and navigate from there with the aligned "
                   "attitude and compensation; prints heading, pitch, roll with 1 sigma");
+  sub->add_option("--nav-rate-hz", opt->rows_rate_hz,
+                  "rows of nav.csv per second (0: every sample; the printed figures are over every sample either way)")
+      ->capture_default_str()
+      ->check(bounded(0.0, 10000.0));
   add_plots_flag(*sub, &opt->out);
   return {sub, [opt] {
             const config::Scenario scenario = opt->log.load(opt->scenario);
             NavigateInputs in{opt->log.source.log_path, opt->log.source.truth_path, opt->out, opt->log.source.reader,
-                              opt->log.source.log_format, std::nullopt};
+                              opt->log.source.log_format, std::nullopt, opt->rows_rate_hz};
             if (opt->align_s && !(*opt->align_s > 0.0 && std::isfinite(*opt->align_s)))
               throw InputError("--align: S must be a number of seconds > 0 (got " + format_double(*opt->align_s) + ")");
             OutputFolder out(opt->out, "navigate");

@@ -222,6 +222,31 @@ struct CsvCell {
   CsvCell(const std::string& t) : kind(Kind::Text), text(t) {}  // NOLINT
 };
 
+/// Which rows of a time series a decimated file keeps: the first, then the first at or after each
+/// time of the grid t0 + k/rate (rate 0: every row). The caller writes the series' last row too,
+/// when it was not kept (states.csv, the navigation files).
+class RowGrid {
+ public:
+  explicit RowGrid(double rate_hz) : period_(rate_hz > 0.0 ? 1.0 / rate_hz : 0.0) {}
+  /// Whether the row at t (s, increasing from call to call) is kept.
+  bool keep(double t) {
+    if (!started_) {
+      started_ = true;
+      t0_ = t;
+    } else if (period_ > 0.0 && t < t0_ + static_cast<double>(k_) * period_ - 1e-6 * period_) {
+      return false;
+    }
+    k_ = period_ > 0.0 ? static_cast<std::uint64_t>(std::floor((t - t0_) / period_ + 1e-6)) + 1 : 0;
+    return true;
+  }
+
+ private:
+  double period_;
+  double t0_ = 0.0;
+  bool started_ = false;
+  std::uint64_t k_ = 0;  // index of the next grid time
+};
+
 /// Buffered CSV writer of numbers in shortest round-trip form (std::to_chars straight into a 1 MiB
 /// buffer, written to the file whenever it fills: no allocation per row). It never writes a non-finite
 /// number (issue 13: no silent garbage): write_row and write_cells throw NumericalError naming

@@ -182,33 +182,32 @@ void check_navigation(const nav::NavState& x, const StreamSample& stream, const 
 
 // ---- navigation ------------------------------------------------------------------------------
 
-/// A row for the writing thread: the state and, when the source has one, the part of its truth
-/// that NavWriter::write reads (nav_errors: time, attitude, velocity, position), not the whole
-/// TruthState (the ring's memory).
-struct NavRow {
-  nav::NavState state, truth;
-  bool has_truth = false;
-};
+namespace {
+/// The truth of a row as the errors read it (nav_errors: time, attitude, velocity, position).
+models::TruthState truth_of(const nav::NavState& t) {
+  models::TruthState truth;
+  truth.t = t.t;
+  truth.q_s_n = t.q_s_n;
+  truth.v_n = t.v_n;
+  truth.position = t.position;
+  return truth;
+}
+}  // namespace
 
 constexpr std::size_t kRowBlock = 2048;  // rows per block: fewer hand-overs (thread wake-ups)
 
 struct NavigatePass::RowRelay {
   explicit RowRelay(NavigatePass& pass)
-      : relay([&pass, truth = models::TruthState{}](const NavRow& r) mutable {
-          if (r.has_truth) {
-            truth.t = r.truth.t;
-            truth.q_s_n = r.truth.q_s_n;
-            truth.v_n = r.truth.v_n;
-            truth.position = r.truth.position;
-          }
-          pass.write(r.state, r.has_truth ? &truth : nullptr);
+      : relay([&pass](const NavRow& r) {
+          const models::TruthState truth = r.has_truth ? truth_of(r.truth) : models::TruthState{};
+          pass.write(r.state, r.has_truth ? &truth : nullptr, r.keep);
         }) {}
   BlockRelay<NavRow, kRowBlock> relay;
 };
 
 NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                            const models::ImuParameters& calibration, OutputFolder& folder, const std::string& name,
-                           const NavStart* start, bool rows_on_second_thread)
+                           const NavStart* start, bool rows_on_second_thread, double rows_rate_hz)
     : who_("navigation (" + name + ")"),
       out_([&] {
         NavigateSummary s;
@@ -216,10 +215,12 @@ NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample&
         s.nav_path = folder.final_path(name);
         s.initial_state = start != nullptr ? start->state : initial_nav_state(scenario, stream.sample());
         s.t0 = stream.sample().t;
+        s.rows_rate_hz = rows_rate_hz;
         return s;
       }()),
       writer_(folder.temp(name).string(), have_truth),
-      navigator_(out_.initial_state, stream.sample(), calibration, scenario.nav.vertical) {
+      navigator_(out_.initial_state, stream.sample(), calibration, scenario.nav.vertical),
+      grid_(rows_rate_hz) {
   if (rows_on_second_thread) relay_ = std::make_unique<RowRelay>(*this);
   record(stream);
 }
@@ -237,24 +238,37 @@ void NavigatePass::push(const StreamSample& stream) {
 void NavigatePass::record(const StreamSample& stream) {
   const nav::NavState& x = navigator_.state();
   check_navigation(x, stream, who_);
+  const bool keep = grid_.keep(x.t);
   if (relay_) {
     relay_->relay.push_with([&](NavRow& r) {
       r.state = x;
       const models::TruthState* truth = stream.truth();
       r.has_truth = truth != nullptr;
       if (r.has_truth) r.truth = nav::NavState{truth->t, truth->q_s_n, truth->v_n, truth->position};
+      r.keep = keep;
     });
   } else {
-    write(x, stream.truth());
+    write(x, stream.truth(), keep);
   }
   ++out_.rows;
+  if (keep) ++out_.rows_written;
   out_.max_horizontal_speed_m_s = std::max(out_.max_horizontal_speed_m_s, std::hypot(x.v_n.x(), x.v_n.y()));
 }
 
-void NavigatePass::write(const nav::NavState& x, const models::TruthState* truth) {
-  writer_.write(x, truth);
+void NavigatePass::write(const nav::NavState& x, const models::TruthState* truth, bool keep) {
+  if (keep) {
+    writer_.write(x, truth);
+    passed_over_.reset();
+  } else {
+    passed_over_ = NavRow{x, truth != nullptr ? nav::NavState{truth->t, truth->q_s_n, truth->v_n, truth->position}
+                                              : nav::NavState{},
+                          truth != nullptr, false};
+  }
   if (!out_.have_truth) return;  // (read-only here: set before the thread started)
-  const NavErrors& e = writer_.last_errors();
+  const NavErrors e = keep ? writer_.last_errors() : nav_errors(x, *truth);
+  if (!keep && !(e.phi_n.allFinite() && e.dv_n.allFinite() && e.dp_n.allFinite()))  // as a written row would
+    throw NumericalError(out_.nav_path.string() + ": the errors against the truth at t = " + format_double(x.t) +
+                         " s are not finite");
   TruthFigures& f = figures_;
   const double dv_h = std::hypot(e.dv_n.x(), e.dv_n.y());
   f.max_horizontal_velocity_error_m_s = std::max(f.max_horizontal_velocity_error_m_s, dv_h);
@@ -270,6 +284,12 @@ void NavigatePass::settle() {
 
 NavigateSummary NavigatePass::finish() {
   settle();
+  if (passed_over_) {  // the last sample, always a row
+    const models::TruthState truth = passed_over_->has_truth ? truth_of(passed_over_->truth) : models::TruthState{};
+    writer_.write(passed_over_->state, passed_over_->has_truth ? &truth : nullptr);
+    passed_over_.reset();
+    ++out_.rows_written;
+  }
   writer_.close();
   out_.max_horizontal_velocity_error_m_s = figures_.max_horizontal_velocity_error_m_s;
   out_.final_horizontal_velocity_error_m_s = figures_.final_horizontal_velocity_error_m_s;
@@ -284,7 +304,8 @@ NavigateSummary NavigatePass::finish() {
 
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& folder,
-                                const std::string& name, const ProgressFn& progress, const NavStart* start) {
+                                const std::string& name, const ProgressFn& progress, const NavStart* start,
+                                double rows_rate_hz) {
   SampleStream stream(source);  // bad input at the start is reported before anything is written
   if (start != nullptr) {       // after an alignment: from its last sample
     while (stream.sample().t < start->t)
@@ -294,7 +315,7 @@ NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSo
                        " s, where the alignment ended (" + stream.where() + ")");
   }
   NavigatePass pass(scenario, stream, source.has_truth(), calibration, folder, name, start,
-                    /*rows_on_second_thread=*/true);
+                    /*rows_on_second_thread=*/true, rows_rate_hz);
   try {
     while (stream.next()) {
       pass.push(stream);
@@ -323,10 +344,13 @@ SampleSource log_source(const config::Scenario& scenario, const NavigateInputs& 
 
 NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInputs& in, OutputFolder& folder,
                              const ProgressFn& progress) {
+  if (!std::isfinite(in.rows_rate_hz) || in.rows_rate_hz < 0.0)
+    throw InputError("the rate of nav.csv must be a number >= 0 (0: every sample)");
   const SampleSource source = log_source(scenario, in);
   NavigateSummary out =
-      in.start ? navigate_source(scenario, source, in.start->calibration, folder, "nav.csv", progress, &*in.start)
-               : navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress);
+      in.start ? navigate_source(scenario, source, in.start->calibration, folder, "nav.csv", progress, &*in.start,
+                                 in.rows_rate_hz)
+               : navigate_source(scenario, source, scenario.prior, folder, "nav.csv", progress, nullptr, in.rows_rate_hz);
   out.resolved_path = write_resolved_beside(scenario, folder);
   return out;
 }

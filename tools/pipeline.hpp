@@ -200,10 +200,13 @@ struct NavigateInputs {
   /// Set (--align): navigate from start->t with start->state and start->calibration instead of
   /// from t0 with the site attitude and the prior.
   std::optional<NavStart> start;
+  double rows_rate_hz = 0.0;  ///< rows of nav.csv per second (RowGrid; the last always); 0: every sample
 };
 
 struct NavigateSummary {
-  std::size_t rows = 0;  ///< rows of the log (and of nav.csv), t0 included
+  std::size_t rows = 0;  ///< samples navigated, t0 included
+  std::size_t rows_written = 0;  ///< rows of the navigation file (rows unless decimated)
+  double rows_rate_hz = 0.0;     ///< its decimation (RowGrid), 0: every sample
   double t0 = 0.0, t1 = 0.0;
   nav::NavState initial_state, final_state;
   bool have_truth = false;
@@ -252,9 +255,11 @@ NavigateSummary navigate_log(const config::Scenario& scenario, const NavigateInp
 class NavigatePass {
  public:
   /// `start`: after an alignment, its state at the stream's current sample (nullptr: the site's).
+  /// `rows_rate_hz`: the file's rows (RowGrid: the first, one on each grid time, the last), the
+  /// figures of the summary over every sample all the same; 0: a row every sample.
   NavigatePass(const config::Scenario& scenario, const StreamSample& stream, bool have_truth,
                const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
-               const NavStart* start = nullptr, bool rows_on_second_thread = false);
+               const NavStart* start = nullptr, bool rows_on_second_thread = false, double rows_rate_hz = 0.0);
   NavigatePass(const NavigatePass&) = delete;
   NavigatePass& operator=(const NavigatePass&) = delete;
   ~NavigatePass();
@@ -269,6 +274,13 @@ class NavigatePass {
 
  private:
   struct RowRelay;  // the writing thread (pipeline.cpp)
+  /// A row handed to the writing thread: the state and, when the source has one, the part of its
+  /// truth that the errors need (time, attitude, velocity, position), not the whole TruthState.
+  struct NavRow {
+    nav::NavState state, truth;
+    bool has_truth = false;
+    bool keep = true;  // written (else only its figures)
+  };
   /// The figures of the errors against the truth, kept by write() on the thread that writes.
   struct TruthFigures {
     double max_horizontal_velocity_error_m_s = 0.0, final_horizontal_velocity_error_m_s = 0.0;
@@ -277,15 +289,18 @@ class NavigatePass {
     Eigen::Vector3d final_attitude_error_rad = Eigen::Vector3d::Zero();
   };
   void record(const StreamSample& stream);
-  /// The row of `x` and, with a truth, the figures of its errors.
-  void write(const nav::NavState& x, const models::TruthState* truth);
+  /// The row of `x` when `keep` (else it is held as the last one passed over) and, with a truth,
+  /// the figures of its errors.
+  void write(const nav::NavState& x, const models::TruthState* truth, bool keep);
 
   std::string who_;
   WallClock clock_;
   NavigateSummary out_;
   NavWriter writer_;
   nav::Navigator navigator_;
+  RowGrid grid_;
   alignas(64) TruthFigures figures_;  // the writing thread's (its own cache line)
+  std::optional<NavRow> passed_over_;  // the writing thread's: the last row not kept
   std::unique_ptr<RowRelay> relay_;   // last: stopped and joined before the rest goes
 };
 
@@ -297,7 +312,8 @@ class NavigatePass {
 /// at start->t.
 NavigateSummary navigate_source(const config::Scenario& scenario, const SampleSource& source,
                                 const models::ImuParameters& calibration, OutputFolder& out, const std::string& name,
-                                const ProgressFn& progress = {}, const NavStart* start = nullptr);
+                                const ProgressFn& progress = {}, const NavStart* start = nullptr,
+                                double rows_rate_hz = 0.0);
 
 /// Progress is reported every this many samples.
 inline constexpr std::size_t kProgressEvery = 4096;

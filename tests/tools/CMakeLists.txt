@@ -131,6 +131,8 @@ rins_cli_test(cli_calibrate_truth_needs_log 2 "rins: error: --truth requires --l
   calibrate --truth ${RINS_CLI_DATA}/truth_mismatch.csv --out ${RINS_CLI_OUT}/cal_truth_no_log)
 rins_cli_test(cli_calibrate_negative_rate 2 "rins: error: --states-rate-hz"
   calibrate --duration-s 1 --states-rate-hz -1 --out ${RINS_CLI_OUT}/cal_negative_rate)
+rins_cli_test(cli_calibrate_negative_nav_rate 2 "rins: error: --nav-rate-hz"
+  calibrate --duration-s 1 --nav-rate-hz -1 --out ${RINS_CLI_OUT}/cal_negative_nav_rate)
 rins_cli_test(cli_calibrate_online_only 0 "parameter +truth +estimate +±3σ +error/σ +unit"
   calibrate --duration-s 60 --no-smooth --no-fit --out ${RINS_CLI_OUT}/cal_online_only)
 

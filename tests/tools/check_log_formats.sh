@@ -22,6 +22,12 @@ cmp "$out/sim/imu.csv" "$out/back.csv" || fail "CSV -> rins-bin -> CSV is not by
 expect 0 "navigated 201 rows" navigate --log "$out/sim/imu.csv" --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_csv"
 expect 0 "navigated 201 rows" navigate --log "$out/imu.rbin" --log-format rins-bin --config "$out/sim/scenario.resolved.yaml" --out "$out/nav_bin"
 cmp "$out/nav_csv/nav.csv" "$out/nav_bin/nav.csv" || fail "navigate of rins-bin differs from rins-csv"
+# --nav-rate-hz: the rows of the 2 Hz grid (and the last), each the row of the full file of its time
+expect 0 "nav.csv \(21 rows: --nav-rate-hz 2\)" navigate --log "$out/imu.rbin" --log-format rins-bin --config "$out/sim/scenario.resolved.yaml" --nav-rate-hz 2 --out "$out/nav_2hz"
+[[ $(wc -l <"$out/nav_2hz/nav.csv") -eq 22 ]] || fail "nav.csv at 2 Hz: $(wc -l <"$out/nav_2hz/nav.csv") lines, expected 22"
+[[ -z $(grep -vxFf "$out/nav_bin/nav.csv" "$out/nav_2hz/nav.csv") ]] || fail "nav.csv at 2 Hz has rows that are not the full file's"
+[[ $(tail -1 "$out/nav_2hz/nav.csv") == $(tail -1 "$out/nav_bin/nav.csv") ]] || fail "nav.csv at 2 Hz does not end with the last sample"
+expect 2 "nav-rate-hz" navigate --log "$out/imu.rbin" --log-format rins-bin --nav-rate-hz -1 --out "$out/nav_bad"
 # bad binary input: magic, version, checksum, truncation
 python3 - "$out" <<'PY'
 import sys

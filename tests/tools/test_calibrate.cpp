@@ -8,6 +8,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "config/scenario.hpp"
 #include "tools/calibrate.hpp"
@@ -109,6 +112,57 @@ TEST(Calibrate, StatesCsvHasEveryStateAtTheAskedRate) {
   // without a truth: no true errors, no _true columns
   EXPECT_EQ(tools::states_columns(false).size(), 1u + 9 + 12 * 2);
   EXPECT_EQ(tools::states_columns(false)[1], "phi_e_sigma");
+}
+
+/// The lines of a text file.
+std::vector<std::string> read_lines(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(Calibrate, NavigationFilesAtAnAskedRateKeepTheirRowsOfTheGridAndTheFiguresOfEverySample) {
+  const config::Scenario s = short_scenario(30.0);
+  const tools::CalibrateSummary all = run_simulated(s, out_dir("nav_all"));
+  tools::CalibrateInputs in;
+  in.source.simulation = s.sim;
+  in.out_dir = out_dir("nav_3hz");
+  in.nav_rate_hz = 3.0;  // a grid that does not divide the 20 Hz samples: the last sample is kept on top
+  const tools::CalibrateSummary some = tools::calibrate(s, in);
+  for (const auto& [a, b] : {std::pair{&all.nav_prior, &some.nav_prior}, std::pair{&all.nav_final, &some.nav_final}}) {
+    const std::vector<std::string> full = read_lines(a->nav_path), kept = read_lines(b->nav_path);
+    EXPECT_EQ(a->rows, 601u);
+    EXPECT_EQ(a->rows_written, 601u);
+    EXPECT_EQ(b->rows, 601u);
+    EXPECT_EQ(b->rows_written, 91u);  // as states.csv at 3 Hz: 0, then the first sample at or after k/3 s, then 30 s
+    ASSERT_EQ(full.size(), 602u);
+    ASSERT_EQ(kept.size(), 92u);
+    EXPECT_EQ(kept[0], full[0]);  // the header
+    // each kept row is the full file's row of its time, byte for byte, in order, ending with the last sample
+    std::size_t j = 1;
+    for (std::size_t i = 1; i < kept.size(); ++i) {
+      while (j < full.size() && full[j] != kept[i]) ++j;
+      EXPECT_LT(j, full.size()) << "row " << i << " of " << b->nav_path << " is not a row of " << a->nav_path;
+    }
+    EXPECT_EQ(kept[1], full[1]);
+    EXPECT_EQ(kept.back(), full.back());
+    const std::vector<double> t = read_states_times(b->nav_path);
+    for (std::size_t i = 1; i + 1 < t.size(); ++i) {
+      EXPECT_GE(t[i], static_cast<double>(i) / 3.0 - 1e-9);  // on the grid: the first sample at or after k/3 s
+      EXPECT_LT(t[i], static_cast<double>(i) / 3.0 + 0.05);
+    }
+    // the summary's figures are over every sample, whatever the rows written
+    EXPECT_EQ(b->max_horizontal_velocity_error_m_s, a->max_horizontal_velocity_error_m_s);
+    EXPECT_EQ(b->final_horizontal_velocity_error_m_s, a->final_horizontal_velocity_error_m_s);
+    EXPECT_EQ(b->max_abs_attitude_error_rad, a->max_abs_attitude_error_rad);
+    EXPECT_EQ(b->final_horizontal_position_error_m, a->final_horizontal_position_error_m);
+    EXPECT_EQ(b->max_horizontal_speed_m_s, a->max_horizontal_speed_m_s);
+    EXPECT_GT(a->max_horizontal_velocity_error_m_s, 0.0);
+  }
+  in.nav_rate_hz = -1.0;
+  in.out_dir = out_dir("nav_negative");
+  EXPECT_THROW(tools::calibrate(s, in), tools::InputError);
 }
 
 TEST(Calibrate, CalibrationYamlPastesBackIntoAScenario) {
