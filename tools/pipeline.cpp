@@ -183,7 +183,8 @@ void check_navigation(const nav::NavState& x, const StreamSample& stream, const 
 // ---- navigation ------------------------------------------------------------------------------
 
 namespace {
-/// The truth of a row as the errors read it (nav_errors: time, attitude, velocity, position).
+/// The part of a truth that the errors read (nav_errors: time, attitude, velocity, position), and back.
+nav::NavState truth_part(const models::TruthState& t) { return {t.t, t.q_s_n, t.v_n, t.position}; }
 models::TruthState truth_of(const nav::NavState& t) {
   models::TruthState truth;
   truth.t = t.t;
@@ -244,7 +245,7 @@ void NavigatePass::record(const StreamSample& stream) {
       r.state = x;
       const models::TruthState* truth = stream.truth();
       r.has_truth = truth != nullptr;
-      if (r.has_truth) r.truth = nav::NavState{truth->t, truth->q_s_n, truth->v_n, truth->position};
+      if (r.has_truth) r.truth = truth_part(*truth);
       r.keep = keep;
     });
   } else {
@@ -260,9 +261,7 @@ void NavigatePass::write(const nav::NavState& x, const models::TruthState* truth
     writer_.write(x, truth);
     passed_over_.reset();
   } else {
-    passed_over_ = NavRow{x, truth != nullptr ? nav::NavState{truth->t, truth->q_s_n, truth->v_n, truth->position}
-                                              : nav::NavState{},
-                          truth != nullptr, false};
+    passed_over_ = NavRow{x, truth != nullptr ? truth_part(*truth) : nav::NavState{}, truth != nullptr, false};
   }
   if (!out_.have_truth) return;  // (read-only here: set before the thread started)
   const NavErrors e = keep ? writer_.last_errors() : nav_errors(x, *truth);
