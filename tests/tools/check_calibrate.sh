@@ -7,10 +7,7 @@ set -uo pipefail
 rins=$1
 dir=$2
 rm -rf "$dir"
-fail() {
-  echo "check_calibrate: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 
 output=$("$rins" calibrate --duration-s 120 --out "$dir" 2>&1)
 code=$?

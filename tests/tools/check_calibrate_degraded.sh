@@ -8,10 +8,7 @@ rins=$1
 dir=$2
 config=$3
 rm -rf "$dir"
-fail() {
-  echo "check_calibrate_degraded: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 output=$("$rins" calibrate --config "$config" --smoother batch --duration-s 20 --out "$dir" 2>&1)
 code=$?
 printf '%s\n' "$output"

@@ -9,10 +9,7 @@ rins=$1
 dir=$2
 rm -rf "$dir"
 mkdir -p "$dir"
-fail() {
-  echo "check_calibrate_dropped_rows: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 "$rins" simulate --duration-s 600 --out "$dir/sim" >/dev/null 2>&1 || fail "simulate failed"
 # delete 77 rows, one every 150 rows from row 100 (deterministic)
 awk 'NR == 1 || NR < 100 || (NR - 100) % 150 != 0 || ++n > 77' "$dir/sim/imu.csv" >"$dir/dropped.csv"

@@ -11,19 +11,7 @@ rins=$1
 dir=$2
 rm -rf "$dir"
 mkdir -p "$dir"
-fail() {
-  echo "check_calibrate_order: $*" >&2
-  exit 1
-}
-expect() {  # expect CODE REGEX ARGS...: rins ARGS exits CODE, its output matches REGEX
-  local code=$1 regex=$2
-  shift 2
-  "$rins" "$@" >"$dir/out.txt" 2>&1
-  local got=$?
-  cat "$dir/out.txt"
-  [[ $got -eq $code ]] || fail "rins $*: exit $got, expected $code"
-  grep -Eq -- "$regex" "$dir/out.txt" || fail "rins $*: output does not match /$regex/"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 
 expect 0 "simulated 2400 samples" simulate --duration-s 120 --seed 5 --out "$dir/sim"
 [[ $(grep -c '^  roll_deg: 0$' "$dir/sim/scenario.resolved.yaml") == 1 ]] || fail "expected one site roll_deg: 0"

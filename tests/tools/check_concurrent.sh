@@ -5,10 +5,7 @@ set -uo pipefail
 rins=$1
 dir=$2
 rm -rf "$dir"
-fail() {
-  echo "check_concurrent: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 "$rins" calibrate --duration-s 3600 --no-smooth --no-fit --out "$dir" >"$dir.first.txt" 2>&1 &
 first=$!
 for _ in $(seq 200); do  # until the first holds the lock

@@ -9,10 +9,7 @@ dir=$2
 data=$3
 rm -rf "$dir"
 mkdir -p "$dir"
-fail() {
-  echo "check_failed_run: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 run() {  # run EXPECTED_CODE ARGS...: rins ARGS, expecting that exit code
   local expected=$1
   shift

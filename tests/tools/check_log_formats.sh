@@ -4,17 +4,9 @@
 # with the same result; bad input in every new format exits 2 naming file:line or file:offset.
 set -uo pipefail
 rins=$1 out=$2
+dir=$out  # (expect)
 rm -rf "$out" && mkdir -p "$out"
-fail() { echo "FAIL: $*" >&2; exit 1; }
-expect() {  # expect CODE REGEX ARGS...
-  local code=$1 regex=$2
-  shift 2
-  local text rc
-  text=$("$rins" "$@" 2>&1)
-  rc=$?
-  [[ $rc -eq $code ]] || fail "rins $* exited $rc, expected $code: $text"
-  grep -Eq -- "$regex" <<<"$text" || fail "rins $*: output does not match /$regex/: $text"
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 expect 0 "simulated 200 samples" simulate --duration-s 10 --out "$out/sim"
 expect 0 "converted 201 rows .* from rins-csv to rins-bin" convert --log "$out/sim/imu.csv" --out-format rins-bin --out "$out/imu.rbin"
 expect 0 "converted 201 rows .* from rins-bin to rins-csv" convert --log "$out/imu.rbin" --log-format rins-bin --out-format rins-csv --out "$out/back.csv"

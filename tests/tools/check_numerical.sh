@@ -16,10 +16,7 @@ rins=$1
 dir=$2
 rm -rf "$dir"
 mkdir -p "$dir"
-fail() {
-  echo "check_numerical: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 hashes() { (cd "$1" && find . -type f ! -name .rins.lock -print0 | sort -z | xargs -0 sha256sum); }
 expect() {  # expect CODE REGEX ARGS...: rins ARGS exits CODE, stdout+stderr match REGEX, no nan/inf on stdout
   local code=$1 regex=$2

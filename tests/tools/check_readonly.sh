@@ -7,10 +7,7 @@ set -uo pipefail
 rins=$1
 dir=$2
 ro=$dir/read_only
-fail() {
-  echo "check_readonly: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 [[ -d $ro ]] && chattr -i "$ro" 2>/dev/null
 rm -rf "$dir"
 mkdir -p "$ro"

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "support/nav_summary_support.hpp"
 #include "tools/calibrate.hpp"
 #include "tools/csv.hpp"
 
@@ -153,11 +154,7 @@ TEST(Calibrate, NavigationFilesAtAnAskedRateKeepTheirRowsOfTheGridAndTheFiguresO
       EXPECT_LT(t[i], static_cast<double>(i) / 3.0 + 0.05);
     }
     // the summary's figures are over every sample, whatever the rows written
-    EXPECT_EQ(b->max_horizontal_velocity_error_m_s, a->max_horizontal_velocity_error_m_s);
-    EXPECT_EQ(b->final_horizontal_velocity_error_m_s, a->final_horizontal_velocity_error_m_s);
-    EXPECT_EQ(b->max_abs_attitude_error_rad, a->max_abs_attitude_error_rad);
-    EXPECT_EQ(b->final_horizontal_position_error_m, a->final_horizontal_position_error_m);
-    EXPECT_EQ(b->max_horizontal_speed_m_s, a->max_horizontal_speed_m_s);
+    expect_same_figures(*a, *b);
     EXPECT_GT(a->max_horizontal_velocity_error_m_s, 0.0);
   }
   in.nav_rate_hz = -1.0;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "config/scenario.hpp"
+#include "support/nav_summary_support.hpp"
 #include "tools/output_folder.hpp"
 
 namespace rins {
@@ -184,12 +185,7 @@ TEST(NavigatePassOnASecondThread, TheSameFileAndFiguresAsOnTheCallingThread) {
   EXPECT_GT(here.size(), 6001u * 100);
   EXPECT_TRUE(here == there) << "the files differ";
   EXPECT_GT(a.max_horizontal_velocity_error_m_s, 0.0);
-  EXPECT_EQ(b.max_horizontal_velocity_error_m_s, a.max_horizontal_velocity_error_m_s);
-  EXPECT_EQ(b.final_horizontal_velocity_error_m_s, a.final_horizontal_velocity_error_m_s);
-  EXPECT_EQ(b.final_horizontal_position_error_m, a.final_horizontal_position_error_m);
-  EXPECT_EQ(b.max_abs_attitude_error_rad, a.max_abs_attitude_error_rad);
-  EXPECT_EQ(b.final_attitude_error_rad, a.final_attitude_error_rad);
-  EXPECT_EQ(b.max_horizontal_speed_m_s, a.max_horizontal_speed_m_s);
+  test::expect_same_figures(a, b);
 }
 
 TEST(NavigatePassOnASecondThread, AWriteFailureIsReportedByFinishAsOnTheCallingThread) {
