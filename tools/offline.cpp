@@ -84,10 +84,7 @@ void FitPass::push(const StreamSample& stream) {
     }
   }
   if (own_) {
-    stream.guard([&] {
-      for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the fit sees the log's rows only
-      navigator_.push(stream.sample());
-    });
+    navigate_sample(navigator_, stream);  // the fit sees the log's rows only
     check_navigation(navigator_.state(), stream, "paper fit: navigation with the prior");
   }
   fit_.push(feed_.next(navigator_, v_true(stream)));

@@ -228,11 +228,15 @@ NavigatePass::NavigatePass(const config::Scenario& scenario, const StreamSample&
 
 NavigatePass::~NavigatePass() = default;
 
-void NavigatePass::push(const StreamSample& stream) {
+void navigate_sample(nav::Navigator& navigator, const StreamSample& stream) {
   stream.guard([&] {
-    for (const models::ImuSample& s : stream.bridge()) navigator_.push(s);  // the rows: the log's only
-    navigator_.push(stream.sample());
+    for (const models::ImuSample& s : stream.bridge()) navigator.push(s);
+    navigator.push(stream.sample());
   });
+}
+
+void NavigatePass::push(const StreamSample& stream) {
+  navigate_sample(navigator_, stream);
   record(stream);
 }
 

@@ -227,6 +227,11 @@ struct NavigateSummary {
 /// (tools/finite.hpp): `who` names the computation ("navigation with the prior calibration").
 void check_navigation(const nav::NavState& x, const StreamSample& stream, const std::string& who);
 
+/// Navigates the stream's current sample, the samples bridged before it first (their rows are
+/// not written: a navigation file holds the log's rows only); a failure of the navigation is the
+/// sample's (StreamSample::guard).
+void navigate_sample(nav::Navigator& navigator, const StreamSample& stream);
+
 /// The log that `inputs` names, read with the scenario's `log:` mapping.
 SampleSource log_source(const config::Scenario& scenario, const NavigateInputs& inputs);
 
