@@ -3,11 +3,8 @@
 # scenario exits 0, prints the side-by-side table (online | smoothed | paper fit) with every row and the statistics, and writes states.csv
 # (every state, 10 Hz), calibration.yaml, smoothed_calibration.yaml, nav_prior.csv, nav_final.csv, scenario.resolved.yaml
 # and no IMU log.
-set -uo pipefail
-rins=$1
-dir=$2
-rm -rf "$dir"
 source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
+rm -rf "$dir"
 
 output=$("$rins" calibrate --duration-s 120 --out "$dir" 2>&1)
 code=$?

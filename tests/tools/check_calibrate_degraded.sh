@@ -3,12 +3,9 @@
 # smoother's CHOLMOD factorization fails (CONFIG: an initial position σ of 100 km) still prints
 # the online table with the smoothed column `-`, says which stage failed and why, writes and
 # commits the online files, and exits 1.
-set -uo pipefail
-rins=$1
-dir=$2
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 config=$3
 rm -rf "$dir"
-source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 output=$("$rins" calibrate --config "$config" --smoother batch --duration-s 20 --out "$dir" 2>&1)
 code=$?
 printf '%s\n' "$output"

@@ -4,12 +4,9 @@
 # not abort: it prints the whole table (online and smoothed columns), writes every file, and says
 # through the model verdict (exit 4) that its error model does not fit such a log — the lost
 # velocity increments (g·dt each) look like a moving base to the ZUPTs.
-set -uo pipefail
-rins=$1
-dir=$2
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 rm -rf "$dir"
 mkdir -p "$dir"
-source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 "$rins" simulate --duration-s 600 --out "$dir/sim" >/dev/null 2>&1 || fail "simulate failed"
 # delete 77 rows, one every 150 rows from row 100 (deterministic)
 awk 'NR == 1 || NR < 100 || (NR - 100) % 150 != 0 || ++n > 77' "$dir/sim/imu.csv" >"$dir/dropped.csv"

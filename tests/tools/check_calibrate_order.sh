@@ -6,12 +6,9 @@
 # IMU upside down for the scenario): the fit's axis check fails after 1 s, and every navigation
 # sees 2 g too many upwards, so its speed passes 1000 m/s at 1000 / (2 · 9.80) = 51 s, the
 # filter's first (its ZUPTs are all gated out).
-set -uo pipefail
-rins=$1
-dir=$2
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 rm -rf "$dir"
 mkdir -p "$dir"
-source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 
 expect 0 "simulated 2400 samples" simulate --duration-s 120 --seed 5 --out "$dir/sim"
 [[ $(grep -c '^  roll_deg: 0$' "$dir/sim/scenario.resolved.yaml") == 1 ]] || fail "expected one site roll_deg: 0"

@@ -1,11 +1,8 @@
 #!/usr/bin/env bash
 # check_concurrent.sh RINS DIR: while one `rins calibrate` writes into DIR, a second run into DIR
 # fails at once with exit 2 naming the first; the first then completes with all its files.
-set -uo pipefail
-rins=$1
-dir=$2
-rm -rf "$dir"
 source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
+rm -rf "$dir"
 "$rins" calibrate --duration-s 3600 --no-smooth --no-fit --out "$dir" >"$dir.first.txt" 2>&1 &
 first=$!
 for _ in $(seq 200); do  # until the first holds the lock

@@ -3,13 +3,10 @@
 # earlier good run in the same --out byte-identical and no temporary file; a failed run into a
 # new folder leaves no output file. Bad rows: tests/tools/data/bad_nan.csv (line 4) and a good
 # simulated log with a NaN row appended (the failure comes at the very end of the pass).
-set -uo pipefail
-rins=$1
-dir=$2
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 data=$3
 rm -rf "$dir"
 mkdir -p "$dir"
-source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 run() {  # run EXPECTED_CODE ARGS...: rins ARGS, expecting that exit code
   local expected=$1
   shift

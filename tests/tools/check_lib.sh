@@ -1,5 +1,9 @@
-# Sourced by the tests/tools/check_*.sh scripts after `set -uo pipefail`, with `rins` (the binary)
-# set, and `dir` (the script's output folder, existing) for expect.
+# Sourced first by the tests/tools/check_*.sh scripts (RINS DIR [...]): rins, the binary, and dir,
+# the script's output folder (expect needs it to exist), from their first two arguments; fail;
+# expect.
+set -uo pipefail
+rins=$1
+dir=$2
 fail() {  # fail MESSAGE: the script's name and MESSAGE on stderr, exit 1
   echo "$(basename "$0" .sh): $*" >&2
   exit 1

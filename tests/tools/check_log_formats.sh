@@ -2,11 +2,9 @@
 # check_log_formats.sh RINS OUT: `rins convert` and --log-format on the command line: a short
 # simulated log converted to rins-bin and back is byte-identical; navigate reads the binary log
 # with the same result; bad input in every new format exits 2 naming file:line or file:offset.
-set -uo pipefail
-rins=$1 out=$2
-dir=$out  # (expect)
-rm -rf "$out" && mkdir -p "$out"
 source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
+out=$dir
+rm -rf "$out" && mkdir -p "$out"
 expect 0 "simulated 200 samples" simulate --duration-s 10 --out "$out/sim"
 expect 0 "converted 201 rows .* from rins-csv to rins-bin" convert --log "$out/sim/imu.csv" --out-format rins-bin --out "$out/imu.rbin"
 expect 0 "converted 201 rows .* from rins-bin to rins-csv" convert --log "$out/imu.rbin" --log-format rins-bin --out-format rins-csv --out "$out/back.csv"

@@ -11,12 +11,9 @@
 #   - calibrate: one row at a covariance epoch with dvel = 1e300 m/s, the specific-force check
 #     switched off (--max-specific-force-g 0, an accepted option): the covariance overflows
 #     (before: exit 0, a table of NaN and only a count of covariance health failures).
-set -uo pipefail
-rins=$1
-dir=$2
+source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 rm -rf "$dir"
 mkdir -p "$dir"
-source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
 hashes() { (cd "$1" && find . -type f ! -name .rins.lock -print0 | sort -z | xargs -0 sha256sum); }
 expect() {  # expect CODE REGEX ARGS...: rins ARGS exits CODE, stdout+stderr match REGEX, no nan/inf on stdout
   local code=$1 regex=$2

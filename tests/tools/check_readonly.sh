@@ -3,11 +3,8 @@
 # exit 2 naming the folder, before any work. The tests run as root, whom permission bits do not
 # stop: the folder is made immutable (chattr +i, which stops root too); where that is not
 # possible (a file system without the attribute, no CAP_LINUX_IMMUTABLE) the test is skipped (77).
-set -uo pipefail
-rins=$1
-dir=$2
-ro=$dir/read_only
 source "$(dirname "${BASH_SOURCE[0]}")/check_lib.sh"
+ro=$dir/read_only
 [[ -d $ro ]] && chattr -i "$ro" 2>/dev/null
 rm -rf "$dir"
 mkdir -p "$ro"
